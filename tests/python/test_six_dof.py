@@ -3,7 +3,7 @@
 Tolerances are the acceptance criteria of the 6-DOF formation (0.05 m/s, 1e-2 rad, 2 % of rho):
 unlike the kinematic model, the 6-DOF airframe, its autopilot and the sideslip of a rudderless
 wing in a turn couple into the phase layer, so the model-level test of exact convergence is in
-fmu_src/src/model/six_dof_tests.rs and here the interface criteria are checked.
+fmu_src/uav_formation/src/model/six_dof_tests.rs and here the interface criteria are checked.
 """
 
 import math
