@@ -1,27 +1,52 @@
-//! Builds and packages the UavFormation FMU:
-//! compiles the `uav_formation` cdylib in release for N UAVs, writes modelDescription.xml and
-//! documentation/index.html from the variable table, and zips them into an .fmu.
+//! Builds and packages the FMUs of this project, one per model of the `fmi_export` layer:
+//! compiles the model's library in release with only the FMI functions exported, writes
+//! modelDescription.xml and documentation/index.html from the model's variable table, and zips
+//! them into an .fmu.
 //!
-//! `cargo run --release --bin build_fmu` writes the N = 4 FMU to target/fmu/UavFormation.fmu;
-//! `-- --uavs N --out PATH` builds any other N (2 <= N <= 10000).
+//! `cargo run --release --bin build_fmu` writes every model's FMU to target/fmu/
+//! (UavFormation.fmu for N = 4, MovingTarget.fmu); `-- --model uav_formation --uavs N --out PATH`
+//! builds one model for another N (2 <= N <= 10000).
 
 use clap::Parser;
-use model_description::{MODEL_NAME, documentation, model_description};
+use fmi_export::Model;
+use model_description::{guid_of, index_html, model_description};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use uav_formation::variables::{Layout, guid::guid};
 use zip::write::SimpleFileOptions;
 
+/// The models this tool builds: (name on the command line, its build). Adding a model is one
+/// line here.
+const MODELS: &[(&str, fn(&Options) -> Result<PathBuf, String>)] = &[
+    ("uav_formation", build::<uav_formation::UavFormation>),
+    ("moving_target", build::<moving_target::MovingTarget>),
+];
+
 #[derive(Parser)]
-#[command(about = "Build and package the UavFormation FMI 2.0 Co-Simulation FMU")]
+#[command(about = "Build and package the project's FMI 2.0 Co-Simulation FMUs")]
 struct Args {
-    /// Number of UAVs (fixed at build time: FMI 2.0 has no structural parameters).
-    #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u32).range(2..=10_000))]
-    uavs: u32,
-    /// Where to write the .fmu (default: target/fmu/UavFormation.fmu).
-    #[arg(long)]
+    /// Which model to build (default: all of them).
+    #[arg(long, value_parser = model_names())]
+    model: Option<String>,
+    /// Number of UAVs of UavFormation (fixed at build time: FMI 2.0 has no structural parameters).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(2..=10_000))]
+    uavs: Option<u32>,
+    /// Where to write the .fmu (only with --model; default: target/fmu/<ModelName>.fmu).
+    #[arg(long, requires = "model")]
     out: Option<PathBuf>,
+}
+
+fn model_names() -> clap::builder::PossibleValuesParser {
+    clap::builder::PossibleValuesParser::new(MODELS.iter().map(|(name, _)| *name))
+}
+
+/// What a build needs beyond the model.
+struct Options {
+    root: PathBuf,
+    uavs: Option<usize>,
+    out: Option<PathBuf>,
+    /// Every model is built: `--uavs` then sizes only the models that have a size.
+    all: bool,
 }
 
 /// FMI 2.0 platform folder of this machine.
@@ -35,30 +60,43 @@ fn platform() -> Result<&'static str, String> {
     }
 }
 
-fn library_file() -> String {
-    format!("{}uav_formation{}", std::env::consts::DLL_PREFIX, std::env::consts::DLL_SUFFIX)
-}
+/// A linker version script that exports the FMI functions and hides everything else. rustc
+/// passes its own script, which makes every `#[no_mangle]` function of every dependency global;
+/// a name listed as local here overrides it, a wildcard does not. The one such function is
+/// fmi-sys's importer-side logger `callback_log`; tests/symbols.rs fails on any other.
+const EXPORTS: &str = "{\n  global: fmi2*;\n  local: callback_log; *;\n};\n";
 
-/// `cargo build --release` of the FMU library for `uavs` UAVs, in its own target directory so
-/// that builds for other N and the workspace's own builds do not invalidate each other.
-fn build_library(root: &Path, uavs: u32) -> Result<PathBuf, String> {
+/// `cargo rustc --release` of the model's package as a cdylib with its `fmu` feature, in a
+/// target directory of its own, so that builds for other N and the workspace's own builds do
+/// not invalidate each other.
+fn build_library(root: &Path, package: &str, size: Option<(&str, usize)>) -> Result<PathBuf, String> {
     let target = root.join("target").join("fmu-build");
+    std::fs::create_dir_all(&target).map_err(|e| format!("cannot create {}: {e}", target.display()))?;
+    let script = target.join("exports.map");
+    std::fs::write(&script, EXPORTS).map_err(|e| format!("cannot write {}: {e}", script.display()))?;
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let status = Command::new(cargo)
+    let mut command = Command::new(cargo);
+    command
         .current_dir(root)
-        .args(["build", "--release", "--lib", "-p", "uav_formation", "--target-dir"])
-        .arg(&target)
-        .env("UAV_FORMATION_UAVS", uavs.to_string())
-        .status()
-        .map_err(|e| format!("cannot run cargo: {e}"))?;
-    if !status.success() {
-        return Err(format!("cargo build of the FMU library failed ({status})"));
+        .args(["rustc", "--release", "--lib", "--crate-type", "cdylib", "--features", "fmu", "-p", package])
+        .arg("--target-dir")
+        .arg(&target);
+    if std::env::consts::OS == "linux" {
+        command.arg("--").arg(format!("-Clink-arg=-Wl,--version-script={}", script.display()));
     }
-    let lib = target.join("release").join(library_file());
+    if let Some((variable, n)) = size {
+        command.env(variable, n.to_string());
+    }
+    let status = command.status().map_err(|e| format!("cannot run cargo: {e}"))?;
+    if !status.success() {
+        return Err(format!("cargo build of {package} failed ({status})"));
+    }
+    let file = format!("{}{package}{}", std::env::consts::DLL_PREFIX, std::env::consts::DLL_SUFFIX);
+    let lib = target.join("release").join(file);
     lib.exists().then_some(lib.clone()).ok_or_else(|| format!("{} was not produced", lib.display()))
 }
 
-fn package(out: &Path, xml: &str, html: &str, binary: &[u8], platform: &str) -> Result<(), String> {
+fn package(out: &Path, entries: &[(String, &[u8])]) -> Result<(), String> {
     if let Some(dir) = out.parent() {
         std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     }
@@ -66,12 +104,6 @@ fn package(out: &Path, xml: &str, html: &str, binary: &[u8], platform: &str) -> 
     let file = std::fs::File::create(&partial).map_err(|e| format!("cannot create {}: {e}", partial.display()))?;
     let mut zip = zip::ZipWriter::new(file);
     let options = SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
-    let suffix = std::env::consts::DLL_SUFFIX;
-    let entries: [(String, &[u8]); 3] = [
-        ("modelDescription.xml".into(), xml.as_bytes()),
-        (format!("binaries/{platform}/{MODEL_NAME}{suffix}"), binary),
-        ("documentation/index.html".into(), html.as_bytes()),
-    ];
     for (name, bytes) in entries {
         zip.start_file(name.as_str(), options).map_err(|e| format!("zip {name}: {e}"))?;
         zip.write_all(bytes).map_err(|e| format!("zip {name}: {e}"))?;
@@ -80,17 +112,43 @@ fn package(out: &Path, xml: &str, html: &str, binary: &[u8], platform: &str) -> 
     std::fs::rename(&partial, out).map_err(|e| format!("cannot move the FMU to {}: {e}", out.display()))
 }
 
-fn run(args: Args) -> Result<(), String> {
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    let out = args.out.unwrap_or_else(|| root.join("target").join("fmu").join(format!("{MODEL_NAME}.fmu")));
-    let platform = platform()?;
-    let lib = build_library(&root, args.uavs)?;
+/// Builds the FMU of model `M`.
+fn build<M: Model>(opts: &Options) -> Result<PathBuf, String> {
+    let info = M::INFO;
+    let uavs = if opts.all && M::SIZE_VARIABLE.is_none() { None } else { opts.uavs };
+    let structure = M::structure_of_size(uavs)?;
+    let size = match (M::SIZE_VARIABLE, uavs) {
+        (Some(variable), Some(n)) => Some((variable, n)),
+        _ => None,
+    };
+    let out = opts.out.clone().unwrap_or_else(|| opts.root.join("target").join("fmu").join(format!("{}.fmu", info.name)));
+    let lib = build_library(&opts.root, info.package, size)?;
     let binary = std::fs::read(&lib).map_err(|e| format!("cannot read {}: {e}", lib.display()))?;
-    let layout = Layout::new(args.uavs as usize);
-    let xml = model_description(&layout).map_err(|e| format!("modelDescription.xml: {e}"))?;
-    let html = documentation::index_html(&layout);
-    package(&out, &xml, &html, &binary, platform)?;
-    println!("wrote {} ({} UAVs, {} variables, GUID {})", out.display(), args.uavs, layout.count(), guid(&layout));
+    let table = fmi_export::variables::Table::<M>::of(structure);
+    table.check().map_err(|e| format!("{}: variable table: {e}", info.name))?;
+    let xml = model_description::<M>(structure).map_err(|e| format!("modelDescription.xml: {e}"))?;
+    let html = index_html::<M>(structure);
+    let suffix = std::env::consts::DLL_SUFFIX;
+    let entries: [(String, &[u8]); 3] = [
+        ("modelDescription.xml".into(), xml.as_bytes()),
+        (format!("binaries/{}/{}{suffix}", platform()?, info.name), &binary),
+        ("documentation/index.html".into(), html.as_bytes()),
+    ];
+    package(&out, &entries)?;
+    println!("wrote {} ({structure}, {} variables, GUID {})", out.display(), table.count(), guid_of::<M>(structure));
+    Ok(out)
+}
+
+fn run(args: Args) -> Result<(), String> {
+    let opts = Options {
+        root: PathBuf::from(env!("CARGO_MANIFEST_DIR")),
+        uavs: args.uavs.map(|n| n as usize),
+        out: args.out,
+        all: args.model.is_none(),
+    };
+    for (_, build) in MODELS.iter().filter(|(name, _)| args.model.as_deref().is_none_or(|m| m == *name)) {
+        build(&opts)?;
+    }
     Ok(())
 }
 

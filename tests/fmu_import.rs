@@ -8,8 +8,11 @@ use fmi::traits::{FmiImport, FmiInstance, FmiStatus};
 use std::f64::consts::FRAC_2_PI;
 use std::path::PathBuf;
 use std::sync::Mutex;
+use fmi_export::fmi2::guid_of;
+use fmi_export::variables::Table;
+use uav_formation::UavFormation;
+use uav_formation::fmu::Uavs;
 use uav_formation::model::params::FormationParams;
-use uav_formation::variables::{Layout, guid::guid};
 
 /// Messages the FMU logged (fmi's C logger forwards them to the `log` crate).
 static RECORDS: Mutex<Vec<String>> = Mutex::new(Vec::new());
@@ -62,10 +65,10 @@ fn step(inst: &mut InstanceCS, t: f64, steps: u32, h: f64) -> f64 {
 fn model_description_is_the_variable_table() {
     let import = import();
     let md = import.model_description();
-    let layout = Layout::new(4);
-    assert_eq!(md.guid, guid(&layout));
-    assert_eq!(md.model_variables.variables.len(), layout.count());
-    for v in layout.iter() {
+    let table = Table::<UavFormation>::of(Uavs(4));
+    assert_eq!(md.guid, guid_of::<UavFormation>(Uavs(4)));
+    assert_eq!(md.model_variables.variables.len(), table.count() as usize);
+    for v in table.iter() {
         let sv = md.model_variable_by_name(&v.name()).expect("listed");
         assert_eq!(sv.value_reference, v.vr, "{}", v.name());
     }
@@ -83,6 +86,7 @@ fn loss_without_adaptation_reaches_the_analytic_speed() {
     let import = import();
     let mut inst = import.instantiate_cs("analytic", false, true).expect("instantiate");
     inst.set_integer(&[vr(&import, "adaptation")], &[0]).expect("adaptation off");
+    inst.set_integer(&[vr(&import, "lost_uav")], &[3]).expect("the paper's loss");
     inst.set_integer(&[vr(&import, "uav_model")], &[1]).expect("kinematic");
     FmiInstance::enter_initialization_mode(&mut inst, None, 0.0, Some(900.0)).expect("init");
     FmiInstance::exit_initialization_mode(&mut inst).expect("exit init");
@@ -118,6 +122,7 @@ fn errors_are_reported_and_change_nothing() {
 fn fmu_state_round_trips_through_the_importer() {
     let import = import();
     let mut a = import.instantiate_cs("state-a", false, false).expect("instantiate");
+    a.set_integer(&[vr(&import, "lost_uav")], &[3]).expect("the paper's loss");
     FmiInstance::enter_initialization_mode(&mut a, None, 0.0, None).expect("init");
     FmiInstance::exit_initialization_mode(&mut a).expect("exit");
     let t = step(&mut a, 0.0, 2995, 0.1);

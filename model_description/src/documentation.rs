@@ -1,60 +1,84 @@
-//! documentation/index.html: what the FMU is and every variable, from the same table.
+//! documentation/index.html: what the FMU is, the codes of its choices and every variable, from
+//! the same table as the XML.
 
-use crate::{DEFAULT_EXPERIMENT, MODEL_NAME};
+use crate::xml::{choices, units};
+use crate::{description_of, guid_of};
+use fmi_export::Model;
+use fmi_export::variables::Table;
 use std::fmt::Write;
-use uav_formation::variables::layout::start_value;
-use uav_formation::variables::{Layout, Settings, guid::guid};
 
 fn escape(s: &str) -> String {
     s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
 }
 
 /// The HTML page shipped in the FMU.
-pub fn index_html(layout: &Layout) -> String {
-    let defaults = Settings::defaults(layout.uavs);
+pub fn index_html<M: Model>(structure: M::Structure) -> String {
+    let table = Table::<M>::of(structure);
+    let defaults = M::default_settings(structure);
+    let info = M::INFO;
+    let mut choice_tables = String::new();
+    for c in choices(&table) {
+        let _ = write!(choice_tables, "<h3>{}</h3>\n<table><tr><th>code</th><th>name</th></tr>", c.type_name);
+        for (code, name) in c.items {
+            let _ = write!(choice_tables, "<tr><td>{code}</td><td><code>{name}</code></td></tr>");
+        }
+        choice_tables.push_str("</table>\n");
+    }
+    let mut unit_rows = String::new();
+    for u in units(&table) {
+        let base: Vec<String> = u.base.iter().map(|(b, e)| format!("{b}^{e}")).collect();
+        let display = u.display.map_or(String::new(), |d| format!("{} (x {:.6})", d.name, d.factor));
+        let _ = write!(unit_rows, "<tr><td><code>{}</code></td><td>{}</td><td>{display}</td></tr>", u.name, base.join(" "));
+    }
     let mut rows = String::new();
-    for v in layout.iter() {
+    for v in table.iter() {
         let s = v.spec;
         let _ = writeln!(
             rows,
-            "<tr><td><code>{}</code></td><td>{}</td><td>{:?}</td><td>{:?}</td><td>{:?}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            "<tr><td><code>{}</code></td><td>{}</td><td>{:?}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
             escape(&v.name()),
             v.vr,
             s.access.var_type(),
-            s.causality,
-            s.variability,
-            s.unit.unwrap_or(""),
-            start_value(&v, &defaults).map(|x| x.to_xml()).unwrap_or_default(),
+            s.causality.xml(),
+            s.variability.xml(),
+            s.unit.map_or("", |u| u.name),
+            s.access.start(&defaults, v.index).map(|x| x.to_xml()).unwrap_or_default(),
             escape(&v.description()),
         );
     }
-    let (t0, t1, h) = DEFAULT_EXPERIMENT;
+    let e = info.default_experiment;
     format!(
         r#"<!DOCTYPE html>
-<html lang="en"><head><meta charset="utf-8"><title>{MODEL_NAME}</title>
-<style>body{{font-family:sans-serif;max-width:70em;margin:auto}}td,th{{border-bottom:1px solid #ccc;padding:2px 6px;text-align:left}}</style>
+<html lang="en"><head><meta charset="utf-8"><title>{name}</title>
+<style>body{{font-family:sans-serif;max-width:72em;margin:auto}}td,th{{border-bottom:1px solid #ccc;padding:2px 6px;text-align:left}}</style>
 </head><body>
-<h1>{MODEL_NAME}: a fault-tolerant decentralized UAV formation ({n} UAVs)</h1>
-<p>FMI 2.0 Co-Simulation FMU of the formation of T. Muslimov, <em>Adaptation Strategy for a Distributed
-Autonomous UAV Formation in Case of Aircraft Loss</em>: N fixed-wing UAVs orbit a ground target; each
-adjusts its airspeed from its neighbours' phases only, to hold the desired phase shifts. When a UAV is
-lost, its neighbours re-link and the formation settles at the wrong cruise speed; the adaptation law
-(paper eq. 4) retunes every agent's own copies of the desired shifts and restores the cruise speed.</p>
+<h1>{name}</h1>
+<p><em>{description}</em></p>
+{documentation}
 <ul>
-<li>Default experiment: {t0} s to {t1} s, communication step {h} s. Any positive step is accepted;
-it is split into fixed RK4 steps of <code>step_size</code> and loss events are hit exactly.</li>
-<li>Outputs are computed at communication points from the internal state (no direct feedthrough);
-a change of an input acts from the next <code>fmi2DoStep</code> on. <code>uav[i].failed</code> is latched.</li>
-<li>FMU state: get/set/serialize supported; errors return <code>fmi2Error</code> with a message naming the
-variable and the rule, and leave the instance as it was.</li>
-<li>GUID {guid} (derived from this variable table).</li>
+<li>Default experiment: {t0} s to {t1} s, communication step {h} s.</li>
+<li>GUID {guid}, derived from this variable table and checked at instantiation.</li>
+<li>{author}. {copyright}. License: {license}.</li>
 </ul>
+<h2>Choices</h2>
+<p>Each choice is an Integer variable with a declared Integer type (min and max); set it by code.</p>
+{choice_tables}
+<h2>Units</h2>
+<table><tr><th>unit</th><th>SI base units</th><th>display unit</th></tr>{unit_rows}</table>
 <h2>Variables</h2>
 <table><tr><th>name</th><th>vr</th><th>type</th><th>causality</th><th>variability</th><th>unit</th><th>start</th><th>description</th></tr>
 {rows}</table>
 </body></html>
 "#,
-        n = layout.uavs,
-        guid = guid(layout),
+        name = info.name,
+        description = escape(&description_of::<M>(structure)),
+        documentation = info.documentation,
+        t0 = e.start_time,
+        t1 = e.stop_time,
+        h = e.step_size,
+        guid = guid_of::<M>(structure),
+        author = escape(info.author),
+        copyright = escape(info.copyright),
+        license = escape(info.license),
     )
 }

@@ -1,13 +1,16 @@
-//! modelDescription.xml and documentation/index.html of the UavFormation FMU, written from the
-//! one variable table of `uav_formation::variables` (quick-xml for the XML).
+//! modelDescription.xml and documentation/index.html of any model of the `fmi_export` layer,
+//! written from its one variable table (quick-xml for the XML).
 
 pub mod documentation;
 mod xml;
 
+pub use documentation::index_html;
 pub use xml::model_description;
 
-/// Model name and model identifier (the binary's file stem).
-pub const MODEL_NAME: &str = "UavFormation";
+use fmi_export::Model;
+pub use fmi_export::fmi2::guid_of;
 
-/// DefaultExperiment of fmu-interface.md.
-pub const DEFAULT_EXPERIMENT: (f64, f64, f64) = (0.0, 900.0, 0.1);
+/// The model's one-line description for `structure`.
+pub fn description_of<M: Model>(structure: M::Structure) -> String {
+    M::INFO.description.replace("{structure}", &structure.to_string())
+}

@@ -1,28 +1,14 @@
 //! The modelDescription.xml writer (FMI 2.0, co-simulation).
 
-use crate::{DEFAULT_EXPERIMENT, MODEL_NAME};
+use crate::description_of;
+use fmi_export::fmi2::LogCategory;
+use fmi_export::fmi2::guid_of;
+use fmi_export::variables::{Access, Causality, Rule, Table, Unit, VarRef, VarType};
+use fmi_export::{CO_SIMULATION, Model};
 use quick_xml::Writer;
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
-use std::collections::BTreeMap;
-use uav_formation::fmi::logger::LogCategory;
-use uav_formation::variables::layout::{VarRef, start_value};
-use uav_formation::variables::{Access, Causality, EnumType, Layout, Settings, VarType, Variability, guid::guid};
 
 type Result<T> = std::io::Result<T>;
-
-/// A unit of the table as SI base-unit exponents (FMI 2.0 section 2.2.2), with a display unit.
-struct UnitDef {
-    name: &'static str,
-    base: &'static [(&'static str, &'static str)],
-    display: Option<(&'static str, f64)>,
-}
-
-const UNITS: &[UnitDef] = &[
-    UnitDef { name: "m", base: &[("m", "1")], display: None },
-    UnitDef { name: "m/s", base: &[("m", "1"), ("s", "-1")], display: None },
-    UnitDef { name: "rad", base: &[("rad", "1")], display: Some(("deg", 57.295_779_513_082_32)) },
-    UnitDef { name: "s", base: &[("s", "1")], display: None },
-];
 
 struct Xml {
     w: Writer<Vec<u8>>,
@@ -40,131 +26,129 @@ impl Xml {
     }
 }
 
-/// The complete modelDescription.xml for `layout`.
-pub fn model_description(layout: &Layout) -> Result<String> {
+/// Every unit the table uses, once, in order of first use.
+pub(crate) fn units<M: Model>(table: &Table<M>) -> Vec<&'static Unit> {
+    let mut out: Vec<&'static Unit> = Vec::new();
+    for row in table.rows() {
+        if let Some(u) = row.unit
+            && !out.iter().any(|known| known.name == u.name)
+        {
+            out.push(u);
+        }
+    }
+    out
+}
+
+/// Every choice the table uses, once, in order of first use.
+pub(crate) fn choices<M: Model>(table: &Table<M>) -> Vec<&'static fmi_export::variables::Choices> {
+    let mut out: Vec<&'static fmi_export::variables::Choices> = Vec::new();
+    for row in table.rows() {
+        if let Rule::Choice(c) = row.rule
+            && !out.iter().any(|known| known.type_name == c.type_name)
+        {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// The complete modelDescription.xml of model `M` for `structure`.
+pub fn model_description<M: Model>(structure: M::Structure) -> Result<String> {
+    let table = Table::<M>::of(structure);
+    let defaults = M::default_settings(structure);
+    let info = M::INFO;
     let mut x = Xml { w: Writer::new_with_indent(Vec::new(), b' ', 2) };
     x.w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))?;
-    let guid = guid(layout);
+    let guid = guid_of::<M>(structure);
     let version = env!("CARGO_PKG_VERSION");
-    let tool = format!("uav-formation build_fmu {version}");
-    let description =
-        format!("Decentralized UAV circular formation with loss adaptation (Muslimov), {} UAVs", layout.uavs);
+    let tool = format!("fmi_export build_fmu {version}");
+    let description = description_of::<M>(structure);
     x.open(
         "fmiModelDescription",
         &[
             ("fmiVersion", "2.0"),
-            ("modelName", MODEL_NAME),
+            ("modelName", info.name),
             ("guid", &guid),
             ("description", &description),
+            ("author", info.author),
             ("version", version),
+            ("copyright", info.copyright),
+            ("license", info.license),
             ("generationTool", &tool),
             ("variableNamingConvention", "structured"),
             ("numberOfEventIndicators", "0"),
         ],
     )?;
-    x.empty(
-        "CoSimulation",
-        &[
-            ("modelIdentifier", MODEL_NAME),
-            ("needsExecutionTool", "false"),
-            ("canHandleVariableCommunicationStepSize", "true"),
-            ("canInterpolateInputs", "false"),
-            ("maxOutputDerivativeOrder", "0"),
-            ("canRunAsynchronuously", "false"),
-            ("canBeInstantiatedOnlyOncePerProcess", "false"),
-            ("canNotUseMemoryManagementFunctions", "true"),
-            ("canGetAndSetFMUstate", "true"),
-            ("canSerializeFMUstate", "true"),
-            ("providesDirectionalDerivative", "false"),
-        ],
-    )?;
-    write_units(&mut x)?;
-    write_types(&mut x, layout)?;
+    let caps = CO_SIMULATION.attributes();
+    let mut cs: Vec<(&str, &str)> = vec![("modelIdentifier", info.name)];
+    cs.extend(caps.iter().map(|(k, v)| (*k, v.as_str())));
+    x.empty("CoSimulation", &cs)?;
+    write_units(&mut x, &table)?;
+    write_types(&mut x, &table)?;
     x.open("LogCategories", &[])?;
     for c in LogCategory::ALL {
         x.empty("Category", &[("name", c.name()), ("description", c.description())])?;
     }
     x.close("LogCategories")?;
-    let (start, stop, step) = DEFAULT_EXPERIMENT;
+    let e = info.default_experiment;
     x.empty(
         "DefaultExperiment",
-        &[("startTime", &start.to_string()), ("stopTime", &stop.to_string()), ("stepSize", &step.to_string())],
+        &[
+            ("startTime", &format!("{:?}", e.start_time)),
+            ("stopTime", &format!("{:?}", e.stop_time)),
+            ("stepSize", &format!("{:?}", e.step_size)),
+        ],
     )?;
-    let defaults = Settings::defaults(layout.uavs);
     x.open("ModelVariables", &[])?;
-    for v in layout.iter() {
-        write_variable(&mut x, &v, layout, &defaults)?;
+    for v in table.iter() {
+        write_variable(&mut x, &v, &defaults)?;
     }
     x.close("ModelVariables")?;
-    write_structure(&mut x, layout)?;
+    write_structure(&mut x, &table)?;
     x.close("fmiModelDescription")?;
     String::from_utf8(x.w.into_inner()).map_err(std::io::Error::other)
 }
 
-fn write_units(x: &mut Xml) -> Result<()> {
+fn write_units<M: Model>(x: &mut Xml, table: &Table<M>) -> Result<()> {
     x.open("UnitDefinitions", &[])?;
-    for UnitDef { name, base, display } in UNITS {
-        x.open("Unit", &[("name", name)])?;
-        x.empty("BaseUnit", base)?;
-        if let Some((display, factor)) = display {
-            x.empty("DisplayUnit", &[("name", display), ("factor", &factor.to_string())])?;
+    for u in units(table) {
+        x.open("Unit", &[("name", u.name)])?;
+        let exponents: Vec<(&str, String)> = u.base.iter().map(|(b, e)| (*b, e.to_string())).collect();
+        let attrs: Vec<(&str, &str)> = exponents.iter().map(|(b, e)| (*b, e.as_str())).collect();
+        x.empty("BaseUnit", &attrs)?;
+        if let Some(d) = u.display {
+            x.empty(
+                "DisplayUnit",
+                &[("name", d.name), ("factor", &format!("{:?}", d.factor)), ("offset", &format!("{:?}", d.offset))],
+            )?;
         }
         x.close("Unit")?;
     }
     x.close("UnitDefinitions")
 }
 
-/// Every enumeration type used by the table, once, by name.
-fn enum_types(layout: &Layout) -> BTreeMap<&'static str, EnumType> {
-    layout
-        .iter()
-        .filter_map(|v| match v.spec.access {
-            Access::Integer(_, _, Some(e)) => Some((e.name, e)),
-            _ => None,
-        })
-        .collect()
-}
-
-fn write_types(x: &mut Xml, layout: &Layout) -> Result<()> {
+/// The choices as declared Integer types: libcosim, Ecos and SSP parameter sets can set an
+/// Integer but not an Enumeration, so a choice is an Integer with its range and its codes in
+/// the description.
+fn write_types<M: Model>(x: &mut Xml, table: &Table<M>) -> Result<()> {
     x.open("TypeDefinitions", &[])?;
-    for (name, e) in enum_types(layout) {
-        x.open("SimpleType", &[("name", name)])?;
-        x.open("Enumeration", &[])?;
-        for (value, item) in (e.items)() {
-            x.empty("Item", &[("name", item), ("value", &value.to_string())])?;
-        }
-        x.close("Enumeration")?;
+    for c in choices(table) {
+        x.open("SimpleType", &[("name", c.type_name), ("description", &c.list())])?;
+        x.empty("Integer", &[("min", &c.min().to_string()), ("max", &c.max().to_string())])?;
         x.close("SimpleType")?;
     }
     x.close("TypeDefinitions")
 }
 
-fn causality(c: Causality) -> &'static str {
-    match c {
-        Causality::Parameter => "parameter",
-        Causality::Input => "input",
-        Causality::Output => "output",
-    }
-}
-
-fn variability(v: Variability) -> &'static str {
-    match v {
-        Variability::Fixed => "fixed",
-        Variability::Tunable => "tunable",
-        Variability::Discrete => "discrete",
-        Variability::Continuous => "continuous",
-    }
-}
-
-fn write_variable(x: &mut Xml, v: &VarRef, layout: &Layout, defaults: &Settings) -> Result<()> {
+fn write_variable<M: Model>(x: &mut Xml, v: &VarRef<'_, M>, defaults: &M::Settings) -> Result<()> {
     let s = v.spec;
     let (name, description, vr) = (v.name(), v.description(), v.vr.to_string());
     let mut attrs = vec![
         ("name", name.as_str()),
         ("valueReference", vr.as_str()),
         ("description", description.as_str()),
-        ("causality", causality(s.causality)),
-        ("variability", variability(s.variability)),
+        ("causality", s.causality.xml()),
+        ("variability", s.variability.xml()),
     ];
     match s.causality {
         Causality::Parameter => attrs.push(("initial", "exact")),
@@ -172,51 +156,44 @@ fn write_variable(x: &mut Xml, v: &VarRef, layout: &Layout, defaults: &Settings)
         Causality::Input => {}
     }
     x.open("ScalarVariable", &attrs)?;
-    let start = start_value(v, defaults).map(|s| s.to_xml());
-    let (min, max) = s.rule.bounds(layout.uavs);
-    let (min, max) = (min.map(|m| format!("{m:?}")), max.map(|m| format!("{m:?}")));
+    let start = s.access.start(defaults, v.index).map(|s| s.to_xml());
+    let var_type = s.access.var_type();
+    let (min, max) = if s.causality == Causality::Output { (None, None) } else { s.rule.bounds() };
+    let number = |b: f64| if var_type == VarType::Integer { format!("{}", b as i64) } else { format!("{b:?}") };
+    let (min, max) = (min.map(number), max.map(number));
     let mut type_attrs: Vec<(&str, &str)> = Vec::new();
-    let element = match s.access.var_type() {
-        VarType::Real => {
-            if let Some(unit) = s.unit {
-                type_attrs.push(("unit", unit));
-            }
-            "Real"
+    if let Rule::Choice(c) = s.rule {
+        type_attrs.push(("declaredType", c.type_name));
+    }
+    if let Some(unit) = s.unit {
+        type_attrs.push(("unit", unit.name));
+        if let Some(d) = unit.display {
+            type_attrs.push(("displayUnit", d.name));
         }
-        VarType::Integer => "Integer",
-        VarType::Enumeration => {
-            if let Access::Integer(_, _, Some(e)) = s.access {
-                type_attrs.push(("declaredType", e.name));
-            }
-            "Enumeration"
-        }
-        VarType::Boolean => "Boolean",
-    };
-    if matches!(s.access.var_type(), VarType::Real | VarType::Integer) && s.causality != Causality::Output {
-        if let Some(m) = &min {
-            type_attrs.push(("min", trim_integer(m, s.access.var_type())));
-        }
-        if let Some(m) = &max {
-            type_attrs.push(("max", trim_integer(m, s.access.var_type())));
-        }
+    }
+    if let Some(m) = &min {
+        type_attrs.push(("min", m));
+    }
+    if let Some(m) = &max {
+        type_attrs.push(("max", m));
     }
     if let Some(start) = &start {
         type_attrs.push(("start", start));
     }
+    let element = match s.access {
+        Access::Real(..) => "Real",
+        Access::Integer(..) => "Integer",
+        Access::Boolean(..) => "Boolean",
+    };
     x.empty(element, &type_attrs)?;
     x.close("ScalarVariable")
-}
-
-/// Integer bounds are written without a fractional part.
-fn trim_integer(text: &str, t: VarType) -> &str {
-    if t == VarType::Integer { text.trim_end_matches(".0") } else { text }
 }
 
 /// Outputs have no direct feedthrough: they are computed at communication points from the
 /// internal state (inputs act through the next step), hence `dependencies=""`. Their initial
 /// values depend on parameters and inputs, so InitialUnknowns leave `dependencies` out (= all).
-fn write_structure(x: &mut Xml, layout: &Layout) -> Result<()> {
-    let outputs: Vec<String> = layout
+fn write_structure<M: Model>(x: &mut Xml, table: &Table<M>) -> Result<()> {
+    let outputs: Vec<String> = table
         .iter()
         .enumerate()
         .filter(|(_, v)| v.spec.causality == Causality::Output)
@@ -240,27 +217,47 @@ fn write_structure(x: &mut Xml, layout: &Layout) -> Result<()> {
 mod tests {
     use super::*;
     use quick_xml::Reader;
+    use uav_formation::UavFormation;
+    use uav_formation::fmu::Uavs;
 
-    /// Every unit a variable names is defined in UnitDefinitions, and the document is well formed
-    /// with one ScalarVariable per table row (fmpy's schema validation runs on the built FMU).
+    /// The document is well formed with one ScalarVariable per variable, every unit a variable
+    /// names is declared, and every choice is a declared Integer type (fmpy's schema validation
+    /// runs on the built FMU).
     #[test]
-    fn units_are_defined_and_the_document_is_well_formed() {
-        let layout = Layout::new(3);
-        for v in layout.iter() {
-            if let Some(unit) = v.spec.unit {
-                assert!(UNITS.iter().any(|u| u.name == unit), "{}: unit {unit} undefined", v.name());
-            }
-        }
-        let xml = model_description(&layout).expect("xml");
+    fn the_document_declares_what_it_uses() {
+        let structure = Uavs(3);
+        let table = Table::<UavFormation>::of(structure);
+        let xml = model_description::<UavFormation>(structure).expect("xml");
         let mut reader = Reader::from_str(&xml);
-        let mut scalars = 0;
+        let (mut scalars, mut declared_units, mut used_units, mut types, mut declared_types) =
+            (0, Vec::new(), Vec::new(), Vec::new(), Vec::new());
         loop {
             match reader.read_event().expect("well-formed XML") {
                 Event::Start(e) if e.name().as_ref() == "ScalarVariable" => scalars += 1,
+                Event::Start(e) if e.name().as_ref() == "Unit" => declared_units.push(attr(&e, "name")),
+                Event::Start(e) if e.name().as_ref() == "SimpleType" => types.push(attr(&e, "name")),
+                Event::Empty(e) if e.name().as_ref() == "Real" => used_units.push(attr(&e, "unit")),
+                Event::Empty(e) if e.name().as_ref() == "Integer" && e.try_get_attribute("declaredType").ok().flatten().is_some() => {
+                    declared_types.push(attr(&e, "declaredType"))
+                }
                 Event::Eof => break,
                 _ => {}
             }
         }
-        assert_eq!(scalars, layout.count());
+        assert_eq!(scalars, table.count() as usize);
+        assert!(used_units.iter().all(|u| declared_units.contains(u)), "{used_units:?} vs {declared_units:?}");
+        assert!(!used_units.iter().any(String::is_empty), "every Real has a unit");
+        assert_eq!(types, ["Topology", "Adaptation", "Sigmoid", "UavModel", "Gusts"]);
+        assert_eq!(declared_types.len(), 5, "each choice variable refers to its type");
+        assert!(xml.contains(r#"<Integer declaredType="Topology" start="1"/>"#), "choices are Integers");
+        assert!(xml.contains(r#"unit="rad" displayUnit="deg""#), "angles display in degrees");
+    }
+
+    fn attr(e: &quick_xml::events::BytesStart<'_>, name: &str) -> String {
+        e.try_get_attribute(name)
+            .ok()
+            .flatten()
+            .map(|a| a.value.to_string())
+            .unwrap_or_default()
     }
 }

@@ -3,6 +3,7 @@
 
 use super::aircraft::{Aircraft, Commands, GustNoise, Kinematics};
 use super::environment::Environment;
+use super::error::FormationError;
 use super::guidance::orbit_commands;
 use super::integrator::{StateVector, rk4_step};
 use super::outputs::{FormationOutputs, UavOutputs};
@@ -55,6 +56,11 @@ const TIME_EPS: f64 = 1e-9;
 pub struct Formation<A: Aircraft> {
     params: FormationParams,
     aircraft: A,
+    /// The importer's start time (FMI model time): event times are model times, the integration
+    /// runs in `time`, the time elapsed since this start, so that a run does not depend on where
+    /// its clock starts.
+    start_time: f64,
+    /// Time elapsed since `start_time` (s).
     time: f64,
     state: FormationState<A::State>,
     status: Vec<UavStatus>,
@@ -71,7 +77,8 @@ pub struct Formation<A: Aircraft> {
     gust_rng: ChaCha8Rng,
 }
 
-/// Something that happened in a step, for the FMU's `logEvents` category.
+/// Something that happened in a step, for the FMU's `logEvents` category; times are model
+/// times (start time + elapsed).
 #[derive(Clone, Debug, PartialEq)]
 pub enum FormationEvent {
     Lost { uav: usize, time: f64 },
@@ -79,7 +86,8 @@ pub enum FormationEvent {
 }
 
 impl<A: Aircraft> Formation<A> {
-    /// The formation at `start_time`, every aircraft at its initial condition.
+    /// The formation at model time `start_time` (elapsed time 0), every aircraft at its initial
+    /// condition.
     pub fn new(params: FormationParams, aircraft: A, environment: Environment, start_time: f64) -> Self {
         let n = params.uavs();
         let state = FormationState {
@@ -97,7 +105,8 @@ impl<A: Aircraft> Formation<A> {
             neighbours: neighbours(params.topology, &vec![true; n]),
             params,
             aircraft,
-            time: start_time,
+            start_time,
+            time: 0.0,
             state,
             status,
             scheduled_loss_done: false,
@@ -111,8 +120,13 @@ impl<A: Aircraft> Formation<A> {
         f
     }
 
+    /// Time elapsed since the start (s).
     pub fn time(&self) -> f64 {
         self.time
+    }
+    /// The model time of the start.
+    pub fn start_time(&self) -> f64 {
+        self.start_time
     }
     pub fn params(&self) -> &FormationParams {
         &self.params
@@ -127,6 +141,33 @@ impl<A: Aircraft> Formation<A> {
         &self.state
     }
 
+    /// The consistency of a restored formation with `params`: the same parameters, every
+    /// vector N long, neighbour indices in range, times finite.
+    pub fn check(&self, params: &FormationParams) -> Result<(), FormationError> {
+        let inconsistent = |what: String| Err(FormationError::Inconsistent(what));
+        if &self.params != params {
+            return inconsistent("its parameters differ from the settings".into());
+        }
+        let n = params.uavs();
+        let lengths = [
+            ("aircraft states", self.state.aircraft.len()),
+            ("desired copies", self.state.copies.len()),
+            ("UAV status", self.status.len()),
+            ("neighbours", self.neighbours.len()),
+            ("outputs", self.outputs.uavs.len()),
+        ];
+        if let Some((what, len)) = lengths.into_iter().find(|(_, len)| *len != n) {
+            return Err(FormationError::Shape { what, len, expected: n });
+        }
+        if self.neighbours.iter().flat_map(|nb| [nb.succ, nb.pred]).flatten().any(|j| j >= n) {
+            return inconsistent("a neighbour index is out of range".into());
+        }
+        if !(self.time.is_finite() && self.time >= 0.0 && self.start_time.is_finite()) {
+            return inconsistent(format!("time {} (start {}) must be finite and >= 0", self.time, self.start_time));
+        }
+        Ok(())
+    }
+
     /// Replaces parameters that can change mid-run (gains, limits, adaptation settings).
     /// The caller guarantees that the fixed ones (N, topology, initial state, ...) are unchanged.
     pub fn retune(&mut self, params: FormationParams) {
@@ -134,14 +175,12 @@ impl<A: Aircraft> Formation<A> {
         self.update_outputs();
     }
 
-    /// Sets the time without integrating (the importer's communication point, after checking that
-    /// it agrees with `time()`).
-    pub fn align_time(&mut self, t: f64) {
-        self.time = t;
-    }
-
-    /// Loses UAV `uav` (0-based) now, e.g. from a latched `uav[i].failed` input.
+    /// Loses UAV `uav` (0-based) now, e.g. from a latched `uav[i].failed` input; nothing happens
+    /// for a UAV that is already lost.
     pub fn lose_now(&mut self, uav: usize, events: &mut Vec<FormationEvent>) {
+        if !self.status.get(uav).is_some_and(|s| s.alive) {
+            return;
+        }
         self.lose(uav, self.time, events);
         self.fire_due_events(events);
         self.update_outputs();
@@ -155,12 +194,12 @@ impl<A: Aircraft> Formation<A> {
         if let Some(s) = self.status.get_mut(uav).filter(|s| s.alive) {
             s.alive = false;
             s.lost_at = Some(time);
-            events.push(FormationEvent::Lost { uav, time });
+            events.push(FormationEvent::Lost { uav, time: self.start_time + time });
         }
     }
 
-    /// Integrates to `t_end` under `environment`, landing exactly on every loss and re-linking
-    /// time in between; returns what happened.
+    /// Integrates to elapsed time `t_end` under `environment`, landing exactly on every loss and
+    /// re-linking time in between; returns what happened.
     pub fn advance(&mut self, t_end: f64, environment: Environment) -> Vec<FormationEvent> {
         self.environment = environment;
         let mut events = Vec::new();
@@ -198,9 +237,14 @@ impl<A: Aircraft> Formation<A> {
         (0..self.state.aircraft.len()).map(|_| GustNoise { u: draw(), v: draw(), w: draw() }).collect()
     }
 
+    /// The scheduled loss in elapsed time (`loss_time` is model time).
+    fn scheduled_loss_time(&self) -> f64 {
+        self.params.loss_time - self.start_time
+    }
+
     /// The earliest pending event strictly after the current time.
     fn next_event_time(&self) -> Option<f64> {
-        let scheduled = (!self.scheduled_loss_done && self.params.lost_uav > 0).then_some(self.params.loss_time);
+        let scheduled = (!self.scheduled_loss_done && self.params.lost_uav > 0).then(|| self.scheduled_loss_time());
         let detections = self
             .status
             .iter()
@@ -214,10 +258,12 @@ impl<A: Aircraft> Formation<A> {
     }
 
     fn fire_due_events(&mut self, events: &mut Vec<FormationEvent>) {
-        if !self.scheduled_loss_done && self.params.lost_uav > 0 && self.is_due(self.params.loss_time) {
+        if !self.scheduled_loss_done && self.params.lost_uav > 0 && self.is_due(self.scheduled_loss_time()) {
             self.scheduled_loss_done = true;
             let uav = (self.params.lost_uav - 1) as usize;
-            self.lose(uav, self.params.loss_time, events);
+            // A loss time before the start is a loss at the start.
+            let time = self.scheduled_loss_time().max(0.0);
+            self.lose(uav, time, events);
         }
         let mut relinked = false;
         for uav in 0..self.status.len() {
@@ -227,7 +273,10 @@ impl<A: Aircraft> Formation<A> {
             {
                 self.status[uav].linked = false;
                 relinked = true;
-                events.push(FormationEvent::Relinked { uav, time: self.time });
+                // Stamped with its due time, not the (possibly rounded) current time, so that
+                // the log never shows a detection before the loss it detects.
+                let due = t + self.params.detection_delay;
+                events.push(FormationEvent::Relinked { uav, time: self.start_time + due });
             }
         }
         if relinked {

@@ -4,6 +4,7 @@
 pub mod aircraft;
 pub mod angles;
 pub mod environment;
+pub mod error;
 pub mod formation;
 pub mod guidance;
 pub mod integrator;

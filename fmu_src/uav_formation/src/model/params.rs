@@ -1,19 +1,29 @@
 //! Parameters of the formation (model.md section 6 gives the defaults).
 
+use super::error::FormationError;
+use fmi_export::variables::Choices;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{FRAC_2_PI, PI, TAU};
 
-/// An enumeration exposed through the FMU: its items as (value, name, variant).
+/// A choice exposed through the FMU as an Integer with a declared type: its codes and names
+/// once, and its variants in the same order.
 pub trait Items: Sized + Copy + PartialEq + 'static {
-    /// Name of the enumeration type in modelDescription.xml.
-    const TYPE_NAME: &'static str;
-    const ITEMS: &'static [(i32, &'static str, Self)];
+    /// The declared Integer type: its name, codes and item names (the codes never change).
+    const CHOICES: Choices;
+    /// The variants, in the order of `CHOICES.items`.
+    const VARIANTS: &'static [Self];
 
     fn code(self) -> i32 {
-        Self::ITEMS.iter().find(|(_, _, v)| *v == self).map_or(0, |(c, _, _)| *c)
+        let k = Self::VARIANTS.iter().position(|v| *v == self).unwrap_or(0);
+        Self::CHOICES.items.get(k).map_or(0, |(code, _)| *code)
     }
     fn from_code(code: i32) -> Option<Self> {
-        Self::ITEMS.iter().find(|(c, _, _)| *c == code).map(|(_, _, v)| *v)
+        let k = Self::CHOICES.items.iter().position(|(c, _)| *c == code)?;
+        Self::VARIANTS.get(k).copied()
+    }
+    fn name(self) -> &'static str {
+        let k = Self::VARIANTS.iter().position(|v| *v == self).unwrap_or(0);
+        Self::CHOICES.items.get(k).map_or("", |(_, name)| *name)
     }
 }
 
@@ -27,9 +37,8 @@ pub enum Topology {
 }
 
 impl Items for Topology {
-    const TYPE_NAME: &'static str = "Topology";
-    const ITEMS: &'static [(i32, &'static str, Self)] = &[(1, "chain", Self::Chain), (2, "ring", Self::Ring)];
-}
+    const CHOICES: Choices = Choices { type_name: "Topology", items: &[(1, "chain"), (2, "ring")] };
+    const VARIANTS: &'static [Self] = &[Self::Chain, Self::Ring];}
 
 /// When the adaptation law (paper eq. 4) runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -41,10 +50,8 @@ pub enum AdaptationMode {
 }
 
 impl Items for AdaptationMode {
-    const TYPE_NAME: &'static str = "Adaptation";
-    const ITEMS: &'static [(i32, &'static str, Self)] =
-        &[(0, "off", Self::Off), (1, "after_loss", Self::AfterLoss), (2, "always", Self::Always)];
-}
+    const CHOICES: Choices = Choices { type_name: "Adaptation", items: &[(0, "off"), (1, "after_loss"), (2, "always")] };
+    const VARIANTS: &'static [Self] = &[Self::Off, Self::AfterLoss, Self::Always];}
 
 /// The odd sigmoid `f_sigm` of paper eq. 4.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -54,9 +61,8 @@ pub enum Sigmoid {
 }
 
 impl Items for Sigmoid {
-    const TYPE_NAME: &'static str = "Sigmoid";
-    const ITEMS: &'static [(i32, &'static str, Self)] = &[(1, "atan", Self::Atan), (2, "tanh", Self::Tanh)];
-}
+    const CHOICES: Choices = Choices { type_name: "Sigmoid", items: &[(1, "atan"), (2, "tanh")] };
+    const VARIANTS: &'static [Self] = &[Self::Atan, Self::Tanh];}
 
 impl Sigmoid {
     pub fn apply(self, x: f64) -> f64 {
@@ -76,10 +82,8 @@ pub enum UavModelKind {
 }
 
 impl Items for UavModelKind {
-    const TYPE_NAME: &'static str = "UavModel";
-    const ITEMS: &'static [(i32, &'static str, Self)] =
-        &[(1, "kinematic", Self::Kinematic), (2, "six_dof", Self::SixDof)];
-}
+    const CHOICES: Choices = Choices { type_name: "UavModel", items: &[(1, "kinematic"), (2, "six_dof")] };
+    const VARIANTS: &'static [Self] = &[Self::Kinematic, Self::SixDof];}
 
 /// Dryden gusts (Beard & McLain section 4.4, table 4.1 at low altitude); six_dof only.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -92,10 +96,8 @@ pub enum GustIntensity {
 }
 
 impl Items for GustIntensity {
-    const TYPE_NAME: &'static str = "Gusts";
-    const ITEMS: &'static [(i32, &'static str, Self)] =
-        &[(0, "off", Self::Off), (1, "light", Self::Light), (2, "moderate", Self::Moderate)];
-}
+    const CHOICES: Choices = Choices { type_name: "Gusts", items: &[(0, "off"), (1, "light"), (2, "moderate")] };
+    const VARIANTS: &'static [Self] = &[Self::Off, Self::Light, Self::Moderate];}
 
 /// Initial state of one UAV.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -168,7 +170,7 @@ impl FormationParams {
             tau_p: 0.1,
             a_s: FRAC_2_PI,
             sigmoid: Sigmoid::Atan,
-            lost_uav: if n >= 3 { 3 } else { 0 },
+            lost_uav: 0,
             loss_time: 300.0,
             detection_delay: 0.0,
             uav_model: UavModelKind::SixDof,
@@ -195,13 +197,13 @@ impl FormationParams {
         f64::from(self.orbit_direction.signum())
     }
 
-    /// Cross-parameter rules, checked when initialization ends. Each error names the variables.
-    pub fn check_consistency(&self) -> Result<(), String> {
+    /// Cross-parameter rules, checked when initialization ends and before a tunable change.
+    pub fn check_consistency(&self) -> Result<(), FormationError> {
         if self.v_min >= self.v_max {
-            return Err(format!("V_min = {} must be below V_max = {}", self.v_min, self.v_max));
+            return Err(FormationError::SpeedLimits { v_min: self.v_min, v_max: self.v_max });
         }
         if !(self.v_min..=self.v_max).contains(&self.v0) {
-            return Err(format!("V0 = {} must lie within [V_min, V_max] = [{}, {}]", self.v0, self.v_min, self.v_max));
+            return Err(FormationError::CruiseSpeed { v0: self.v0, v_min: self.v_min, v_max: self.v_max });
         }
         Ok(())
     }

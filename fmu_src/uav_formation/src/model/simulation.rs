@@ -3,6 +3,7 @@
 use super::aircraft::kinematic::KinematicAircraft;
 use super::aircraft::six_dof::SixDofAircraft;
 use super::environment::Environment;
+use super::error::FormationError;
 use super::formation::{Formation, FormationEvent, UavStatus};
 use super::outputs::FormationOutputs;
 use super::params::{FormationParams, UavModelKind};
@@ -29,7 +30,7 @@ macro_rules! each {
 impl Simulation {
     /// Fails (with the reason) when the aircraft cannot fly the parameters, e.g. a V0 at which
     /// the 6-DOF airframe has no trim.
-    pub fn new(params: FormationParams, environment: Environment, start_time: f64) -> Result<Self, String> {
+    pub fn new(params: FormationParams, environment: Environment, start_time: f64) -> Result<Self, FormationError> {
         Ok(match params.uav_model {
             UavModelKind::Kinematic => Simulation::Kinematic(Box::new(Formation::new(
                 params,
@@ -40,7 +41,7 @@ impl Simulation {
             UavModelKind::SixDof => {
                 // Trimmed and tuned at V0 (ch. 5-6): each UAV starts in trimmed flight at V0.
                 let aircraft = SixDofAircraft::zagi(params.v0)
-                    .map_err(|e| format!("uav_model = six_dof, V0 = {}: {e}", params.v0))?
+                    .map_err(|reason| FormationError::Untrimmable { v0: params.v0, reason })?
                     .with_gusts(params.gusts);
                 Simulation::SixDof(Box::new(Formation::new(params, aircraft, environment, start_time)))
             }
@@ -62,8 +63,12 @@ impl Simulation {
     pub fn retune(&mut self, params: FormationParams) {
         each!(self, f => f.retune(params))
     }
-    pub fn align_time(&mut self, t: f64) {
-        each!(self, f => f.align_time(t))
+    pub fn start_time(&self) -> f64 {
+        each!(self, f => f.start_time())
+    }
+    /// The consistency of a restored run with `params` (lengths, indices, parameters).
+    pub fn check(&self, params: &FormationParams) -> Result<(), FormationError> {
+        each!(self, f => f.check(params))
     }
     pub fn lose_now(&mut self, uav: usize, events: &mut Vec<FormationEvent>) {
         each!(self, f => f.lose_now(uav, events))

@@ -1,14 +1,17 @@
 //! Logging through the importer's `fmi2CallbackLogger`, with the log categories declared in
-//! modelDescription.xml.
+//! modelDescription.xml; and the model's [`EventLog`] on top of it.
 
 use super::status::Status;
+use crate::model::{EventLog, LogKind};
 use fmi_sys::fmi2;
 use std::ffi::CString;
+use std::fmt;
+use std::sync::atomic::{AtomicU8, Ordering};
 
-/// The log categories of modelDescription.xml.
+/// The log categories of every FMU of this layer.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum LogCategory {
-    /// Losses and re-linking of the formation.
+    /// What happened in the model (its events).
     Events,
     /// Every FMI call with its arguments.
     Calls,
@@ -38,9 +41,9 @@ impl LogCategory {
 
     pub fn description(self) -> &'static str {
         match self {
-            LogCategory::Events => "UAV losses and re-linking of the formation",
-            LogCategory::Calls => "Every FMI function call",
-            LogCategory::StatusWarning => "Messages with status fmi2Warning",
+            LogCategory::Events => "Events of the model (e.g. losses and re-linking of the formation)",
+            LogCategory::Calls => "Every FMI function call with its arguments",
+            LogCategory::StatusWarning => "Messages with status fmi2Warning or fmi2Discard",
             LogCategory::StatusError => "Messages with status fmi2Error (on unless switched off explicitly)",
             LogCategory::StatusFatal => "Messages with status fmi2Fatal (on unless switched off explicitly)",
         }
@@ -70,50 +73,49 @@ pub struct Logger {
     callback: fmi2::fmi2CallbackLogger,
     environment: fmi2::fmi2ComponentEnvironment,
     instance_name: CString,
-    enabled: u8,
+    /// One bit per category; atomic so that a busy instance can still report why it refused.
+    enabled: AtomicU8,
 }
 
-// SAFETY: the logger is a C function pointer and the environment an opaque pointer the importer
-// gave us; FMI 2.0 lets the importer call an instance from any thread (one at a time), and we
-// pass both back unchanged.
+// SAFETY: the callback is a C function pointer and the environment an opaque pointer the
+// importer gave us; both are passed back unchanged, from the thread that called the FMU (FMI 2.0
+// lets an importer call an instance from any thread, one call at a time).
 unsafe impl Send for Logger {}
+unsafe impl Sync for Logger {}
 
 impl Logger {
     /// With `logging_on` every category is on; otherwise only errors and fatal errors are.
     pub fn new(callbacks: &fmi2::fmi2CallbackFunctions, instance_name: CString, logging_on: bool) -> Self {
-        let mut logger = Logger {
+        let logger = Logger {
             callback: callbacks.logger,
             environment: callbacks.componentEnvironment,
             instance_name,
-            enabled: 0,
+            enabled: AtomicU8::new(0),
         };
         logger.set_all(logging_on);
         logger
     }
 
-    pub fn instance_name(&self) -> &str {
-        self.instance_name.to_str().unwrap_or("?")
-    }
-
     /// fmi2SetDebugLogging with nCategories = 0.
-    pub fn set_all(&mut self, on: bool) {
-        self.enabled = if on {
+    pub fn set_all(&self, on: bool) {
+        let bits = if on {
             LogCategory::ALL.iter().fold(0, |b, c| b | c.bit())
         } else {
             LogCategory::StatusError.bit() | LogCategory::StatusFatal.bit()
         };
+        self.enabled.store(bits, Ordering::Relaxed);
     }
 
-    pub fn set(&mut self, category: LogCategory, on: bool) {
+    pub fn set(&self, category: LogCategory, on: bool) {
         if on {
-            self.enabled |= category.bit();
+            self.enabled.fetch_or(category.bit(), Ordering::Relaxed);
         } else {
-            self.enabled &= !category.bit();
+            self.enabled.fetch_and(!category.bit(), Ordering::Relaxed);
         }
     }
 
     pub fn is_enabled(&self, category: LogCategory) -> bool {
-        self.enabled & category.bit() != 0
+        self.enabled.load(Ordering::Relaxed) & category.bit() != 0
     }
 
     /// Sends `message` to the importer if its category is on.
@@ -122,11 +124,11 @@ impl Logger {
             return;
         }
         let Some(logger) = self.callback else { return };
-        // Interior NULs cannot cross the C boundary; the message is passed as an argument of a
-        // constant "%s" format, so '%' in it is never interpreted.
+        // Interior NULs cannot cross the C boundary; the message is the argument of a constant
+        // "%s" format, so a '%' in it is never interpreted.
         let text = CString::new(message.replace('\0', " ")).unwrap_or_default();
         let category = CString::new(category.name()).unwrap_or_default();
-        // SAFETY: the importer's logger with its own environment, NUL-terminated strings that
+        // SAFETY: the importer's logger with its own environment; NUL-terminated strings that
         // live until the call returns.
         unsafe {
             logger(
@@ -137,6 +139,28 @@ impl Logger {
                 c"%s".as_ptr(),
                 text.as_ptr(),
             );
+        }
+    }
+}
+
+/// The model's messages during one call: events at fmi2OK in `logEvents`, warnings at
+/// fmi2Warning in `logStatusWarning` (and the call then returns fmi2Warning).
+pub struct ModelLog<'a> {
+    pub logger: &'a Logger,
+    pub warned: bool,
+}
+
+impl EventLog for ModelLog<'_> {
+    fn log(&mut self, kind: LogKind, message: fmt::Arguments<'_>) {
+        let (status, category) = match kind {
+            LogKind::Event => (Status::Ok, LogCategory::Events),
+            LogKind::Warning => {
+                self.warned = true;
+                (Status::Warning, LogCategory::StatusWarning)
+            }
+        };
+        if self.logger.is_enabled(category) {
+            self.logger.log(status, category, &message.to_string());
         }
     }
 }

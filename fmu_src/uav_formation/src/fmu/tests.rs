@@ -1,10 +1,12 @@
-//! The C surface exercised the way an importer calls it: lifecycle, state machine, error paths
-//! (each must return fmi2Error with a message naming the variable and the rule), FMU states.
-//! Log messages reach the test through fmi-sys's C logger, which forwards them to the `log` crate.
+//! UavFormation's C surface exercised the way an importer calls it (the test build exports it
+//! through `fmi_export`): lifecycle, state machine, error paths (each must return fmi2Error with
+//! a message naming the variable and the rule), FMU states. Log messages reach the test through
+//! fmi-sys's C logger, which forwards them to the `log` crate.
 
-use super::build_config::UAVS;
-use super::exports::*;
-use crate::variables::{Layout, guid::guid};
+use super::{UAVS, UavFormation};
+use crate::__fmi2_exports::*;
+use fmi_export::fmi2::guid_of;
+use fmi_export::variables::{Table, VarType};
 use fmi_sys::fmi2::*;
 use std::ffi::CString;
 use std::ptr::{null, null_mut};
@@ -52,24 +54,30 @@ const ERROR: fmi2Status = fmi2Status_fmi2Error;
 struct Fmu {
     c: fmi2Component,
     name: String,
-    layout: Layout,
+    table: Table<UavFormation>,
     _callbacks: Box<fmi2CallbackFunctions>,
+}
+
+const N: usize = UAVS.0;
+
+fn this_guid() -> String {
+    guid_of::<UavFormation>(UAVS)
 }
 
 impl Fmu {
     fn new(name: &str) -> Fmu {
-        Self::with_guid(name, &guid(&Layout::new(UAVS))).expect("instantiate")
+        Self::with_guid(name, &this_guid()).expect("instantiate")
     }
 
     fn with_guid(name: &str, guid: &str) -> Option<Fmu> {
         let cb = Box::new(callbacks());
         let (n, g) = (CString::new(name).unwrap(), CString::new(guid).unwrap());
         let c = unsafe { fmi2Instantiate(n.as_ptr(), fmi2Type_fmi2CoSimulation, g.as_ptr(), null(), &*cb, 0, 0) };
-        (!c.is_null()).then(|| Fmu { c, name: name.into(), layout: Layout::new(UAVS), _callbacks: cb })
+        (!c.is_null()).then(|| Fmu { c, name: name.into(), table: Table::of(UAVS), _callbacks: cb })
     }
 
     fn vr(&self, name: &str) -> u32 {
-        self.layout.find(name).unwrap_or_else(|| panic!("no variable {name}")).vr
+        self.table.find(name).unwrap_or_else(|| panic!("no variable {name}")).vr
     }
 
     fn set_real(&self, name: &str, x: f64) -> fmi2Status {
@@ -94,9 +102,9 @@ impl Fmu {
     }
     fn reals(&self) -> Vec<f64> {
         let vrs: Vec<u32> = self
-            .layout
+            .table
             .iter()
-            .filter(|v| v.spec.access.var_type() == crate::variables::VarType::Real)
+            .filter(|v| v.spec.access.var_type() == VarType::Real)
             .map(|v| v.vr)
             .collect();
         let mut out = vec![0.0; vrs.len()];
@@ -146,10 +154,10 @@ fn instantiate_refuses_wrong_guid_type_and_missing_callbacks() {
     assert!(messages("guid-test").iter().any(|m| m.contains("fmuGUID")), "{:?}", messages("guid-test"));
 
     let cb = callbacks();
-    let (n, g) = (CString::new("me-test").unwrap(), CString::new(guid(&Layout::new(UAVS))).unwrap());
+    let (n, g) = (CString::new("me-test").unwrap(), CString::new(this_guid()).unwrap());
     let c = unsafe { fmi2Instantiate(n.as_ptr(), fmi2Type_fmi2ModelExchange, g.as_ptr(), null(), &cb, 0, 0) };
     assert!(c.is_null());
-    assert!(messages("me-test").iter().any(|m| m.contains("co-simulation only")));
+    assert!(messages("me-test").iter().any(|m| m.contains("FMI 2.0 Co-Simulation only")));
 
     let c = unsafe { fmi2Instantiate(n.as_ptr(), fmi2Type_fmi2CoSimulation, g.as_ptr(), null(), null(), 0, 0) };
     assert!(c.is_null());
@@ -179,7 +187,7 @@ fn state_machine_refuses_calls_out_of_order() {
         assert_eq!(fmi2GetReal(f.c, &f.vr("V0"), 1, &mut x), ERROR);
         assert_eq!(fmi2ExitInitializationMode(f.c), ERROR);
         assert_eq!(fmi2SetTime(f.c, 1.0), ERROR);
-        assert!(f.last_message().contains("model exchange is not supported"));
+        assert!(f.last_message().contains("fmi2SetTime: this FMU implements FMI 2.0 Co-Simulation only"));
     }
     f.init();
     unsafe {
@@ -208,7 +216,7 @@ fn invalid_values_are_refused_by_name_and_rule_and_change_nothing() {
         let m = f.last_message();
         assert!(m.contains(name) && m.contains(rule), "{name}: {m}");
     }
-    assert_eq!(f.set_int("lost_uav", UAVS as i32 + 1), ERROR);
+    assert_eq!(f.set_int("lost_uav", N as i32 + 1), ERROR);
     assert!(f.last_message().contains("lost_uav"));
     assert_eq!(f.set_int("topology", 3), ERROR);
     assert!(f.last_message().contains("1 = chain, 2 = ring"), "{}", f.last_message());
@@ -219,7 +227,7 @@ fn invalid_values_are_refused_by_name_and_rule_and_change_nothing() {
     unsafe { fmi2EnterInitializationMode(f.c) };
     assert_eq!(f.real("tau_p"), 0.1, "previous value kept");
     assert_eq!(f.real("rho"), 100.0);
-    assert_eq!(f.int("lost_uav"), 3);
+    assert_eq!(f.int("lost_uav"), 0, "previous value kept");
     // Kinds of variable and of value reference.
     let mut x = 0.0;
     assert_eq!(f.set_real("uav[1].north", 1.0), ERROR);
@@ -287,15 +295,16 @@ fn reset_restores_the_start_values() {
 #[test]
 fn fmu_states_restore_and_serialize_bit_for_bit() {
     let f = Fmu::new("states");
+    assert_eq!(f.set_int("lost_uav", 3), OK, "the paper's loss at 300 s");
     f.init();
     f.run(0.0, 299.0, 0.5);
     let mut saved: fmi2FMUstate = null_mut();
     assert_eq!(unsafe { fmi2GetFMUstate(f.c, &mut saved) }, OK);
     let first_end = f.run(299.0, 310.0, 0.5);
     let first = f.reals();
-    assert_eq!(f.int("alive_count"), UAVS as i32 - 1, "the loss at 300 s is inside the continuation");
+    assert_eq!(f.int("alive_count"), N as i32 - 1, "the loss at 300 s is inside the continuation");
     assert_eq!(unsafe { fmi2SetFMUstate(f.c, saved) }, OK);
-    assert_eq!(f.int("alive_count"), UAVS as i32);
+    assert_eq!(f.int("alive_count"), N as i32);
     assert_eq!(f.run(299.0, 310.0, 0.5), first_end);
     assert_eq!(f.reals(), first, "restore + continue is bit-identical");
 
@@ -305,7 +314,8 @@ fn fmu_states_restore_and_serialize_bit_for_bit() {
     assert_eq!(unsafe { fmi2SerializeFMUstate(f.c, saved, bytes.as_mut_ptr(), size) }, OK);
     let g = Fmu::new("states-2");
     let mut restored: fmi2FMUstate = null_mut();
-    assert_eq!(unsafe { fmi2DeSerializeFMUstate(g.c, bytes.as_ptr(), size, &mut restored) }, OK);
+    let status = unsafe { fmi2DeSerializeFMUstate(g.c, bytes.as_ptr(), size, &mut restored) };
+    assert_eq!(status, OK, "{}", g.last_message());
     assert_eq!(unsafe { fmi2SetFMUstate(g.c, restored) }, OK);
     g.run(299.0, 310.0, 0.5);
     assert_eq!(g.reals(), first, "deserialized into a second instance: bit-identical");
@@ -338,7 +348,7 @@ fn failed_input_is_latched_and_logged() {
     assert!(messages("failed").iter().any(|m| m.contains("t = 10: UAV 2 lost")), "{:?}", messages("failed"));
     assert_eq!(f.set_bool("uav[2].failed", false), OK);
     f.run(11.0, 12.0, 1.0);
-    assert_eq!(f.int("alive_count"), UAVS as i32 - 1, "latched");
+    assert_eq!(f.int("alive_count"), N as i32 - 1, "latched");
     let bad = CString::new("logNonsense").unwrap();
     assert_eq!(unsafe { fmi2SetDebugLogging(f.c, 1, 1, &bad.as_ptr()) }, ERROR);
     assert!(f.last_message().contains("unknown log category \"logNonsense\""));

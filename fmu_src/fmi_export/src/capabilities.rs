@@ -1,0 +1,52 @@
+//! The capability flags of the co-simulation interface: one constant that the XML writer prints
+//! and the runtime obeys (a function a flag turns off returns fmi2Error with a log message).
+
+/// The `<CoSimulation>` attributes of FMI 2.0 section 4.3.1.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct CoSimulationCapabilities {
+    pub needs_execution_tool: bool,
+    pub can_handle_variable_communication_step_size: bool,
+    pub can_interpolate_inputs: bool,
+    pub max_output_derivative_order: u32,
+    pub can_run_asynchronuously: bool,
+    pub can_be_instantiated_only_once_per_process: bool,
+    pub can_not_use_memory_management_functions: bool,
+    pub can_get_and_set_fmu_state: bool,
+    pub can_serialize_fmu_state: bool,
+    pub provides_directional_derivative: bool,
+}
+
+/// What this layer implements for every model.
+pub const CO_SIMULATION: CoSimulationCapabilities = CoSimulationCapabilities {
+    needs_execution_tool: false,
+    can_handle_variable_communication_step_size: true,
+    // Inputs are held over a step (zero-order hold); fmi2SetRealInputDerivatives is refused.
+    can_interpolate_inputs: false,
+    max_output_derivative_order: 0,
+    // fmi2DoStep is synchronous: it never returns fmi2Pending, fmi2CancelStep is refused.
+    can_run_asynchronuously: false,
+    can_be_instantiated_only_once_per_process: false,
+    // Memory comes from Rust's allocator, never from the importer's callbacks.
+    can_not_use_memory_management_functions: true,
+    can_get_and_set_fmu_state: true,
+    can_serialize_fmu_state: true,
+    provides_directional_derivative: false,
+};
+
+impl CoSimulationCapabilities {
+    /// The attributes in the order of the schema, as (name, value) text.
+    pub fn attributes(&self) -> Vec<(&'static str, String)> {
+        vec![
+            ("needsExecutionTool", self.needs_execution_tool.to_string()),
+            ("canHandleVariableCommunicationStepSize", self.can_handle_variable_communication_step_size.to_string()),
+            ("canInterpolateInputs", self.can_interpolate_inputs.to_string()),
+            ("maxOutputDerivativeOrder", self.max_output_derivative_order.to_string()),
+            ("canRunAsynchronuously", self.can_run_asynchronuously.to_string()),
+            ("canBeInstantiatedOnlyOncePerProcess", self.can_be_instantiated_only_once_per_process.to_string()),
+            ("canNotUseMemoryManagementFunctions", self.can_not_use_memory_management_functions.to_string()),
+            ("canGetAndSetFMUstate", self.can_get_and_set_fmu_state.to_string()),
+            ("canSerializeFMUstate", self.can_serialize_fmu_state.to_string()),
+            ("providesDirectionalDerivative", self.provides_directional_derivative.to_string()),
+        ]
+    }
+}

@@ -1,0 +1,225 @@
+//! One row of a variable table: a scalar, or an array of variables with `{i}` in the name.
+
+use super::rules::Rule;
+use super::units::Unit;
+use crate::model::Model;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Causality {
+    Parameter,
+    Input,
+    Output,
+}
+
+impl Causality {
+    pub fn xml(self) -> &'static str {
+        match self {
+            Causality::Parameter => "parameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Variability {
+    Fixed,
+    Tunable,
+    Discrete,
+    Continuous,
+}
+
+impl Variability {
+    pub fn xml(self) -> &'static str {
+        match self {
+            Variability::Fixed => "fixed",
+            Variability::Tunable => "tunable",
+            Variability::Discrete => "discrete",
+            Variability::Continuous => "continuous",
+        }
+    }
+}
+
+/// The FMI 2.0 base types. No model of ours has String variables; the layer refuses String
+/// calls by this type.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VarType {
+    Real,
+    Integer,
+    Boolean,
+    String,
+}
+
+/// A value of a variable (start values, the documentation).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Value {
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+}
+
+impl Value {
+    /// As written in modelDescription.xml: the shortest text that reads back to the same f64.
+    pub fn to_xml(&self) -> String {
+        match self {
+            Value::Real(x) => format!("{x:?}"),
+            Value::Integer(x) => x.to_string(),
+            Value::Boolean(x) => x.to_string(),
+        }
+    }
+}
+
+/// Reads element `i` (0 for a scalar): from the settings (parameters, inputs: these have start
+/// values) or from the run (outputs).
+pub enum Getter<M: Model, T> {
+    Setting(fn(&M::Settings, usize) -> T),
+    Output(fn(&M, usize) -> T),
+}
+
+impl<M: Model, T> Clone for Getter<M, T> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<M: Model, T> Copy for Getter<M, T> {}
+
+/// Writes element `i` of the settings (called only with a value that passed the row's rule).
+pub type Setter<M, T> = fn(&mut <M as Model>::Settings, usize, T);
+
+/// How a row is read and written.
+pub enum Access<M: Model> {
+    Real(Getter<M, f64>, Option<Setter<M, f64>>),
+    Integer(Getter<M, i32>, Option<Setter<M, i32>>),
+    Boolean(Getter<M, bool>, Option<Setter<M, bool>>),
+}
+
+impl<M: Model> Clone for Access<M> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<M: Model> Copy for Access<M> {}
+
+impl<M: Model> Access<M> {
+    pub fn var_type(&self) -> VarType {
+        match self {
+            Access::Real(..) => VarType::Real,
+            Access::Integer(..) => VarType::Integer,
+            Access::Boolean(..) => VarType::Boolean,
+        }
+    }
+
+    /// The start value of element `i`, for rows read from the settings.
+    pub fn start(&self, settings: &M::Settings, i: usize) -> Option<Value> {
+        match *self {
+            Access::Real(Getter::Setting(get), _) => Some(Value::Real(get(settings, i))),
+            Access::Integer(Getter::Setting(get), _) => Some(Value::Integer(get(settings, i))),
+            Access::Boolean(Getter::Setting(get), _) => Some(Value::Boolean(get(settings, i))),
+            _ => None,
+        }
+    }
+}
+
+/// One row: a scalar (`count` 1, no `{i}` in the name) or `count` variables named with `{i}`
+/// replaced by 1..count.
+pub struct VarSpec<M: Model> {
+    pub name: &'static str,
+    pub count: usize,
+    pub causality: Causality,
+    pub variability: Variability,
+    /// Reals only; `None` is not allowed for a Real by [`crate::variables::Table::new`].
+    pub unit: Option<&'static Unit>,
+    /// `{i}` is replaced by the index, as in the name.
+    pub description: &'static str,
+    pub rule: Rule,
+    pub access: Access<M>,
+}
+
+impl<M: Model> Clone for VarSpec<M> {
+    fn clone(&self) -> Self {
+        VarSpec { ..*self }
+    }
+}
+
+impl<M: Model> VarSpec<M> {
+    fn new(name: &'static str, causality: Causality, variability: Variability, access: Access<M>) -> Self {
+        VarSpec { name, count: 1, causality, variability, unit: None, description: "", rule: Rule::Finite, access }
+    }
+
+    /// A parameter read from and written to the settings.
+    pub fn parameter(name: &'static str, variability: Variability, access: Access<M>) -> Self {
+        Self::new(name, Causality::Parameter, variability, access)
+    }
+
+    /// An input: continuous for a Real, discrete otherwise (FMI 2.0 allows no other).
+    pub fn input(name: &'static str, access: Access<M>) -> Self {
+        let variability =
+            if access.var_type() == VarType::Real { Variability::Continuous } else { Variability::Discrete };
+        Self::new(name, Causality::Input, variability, access)
+    }
+
+    /// An output computed by the run: continuous for a Real, discrete otherwise.
+    pub fn output(name: &'static str, access: Access<M>) -> Self {
+        let variability =
+            if access.var_type() == VarType::Real { Variability::Continuous } else { Variability::Discrete };
+        Self::new(name, Causality::Output, variability, access)
+    }
+
+    pub fn unit(mut self, unit: &'static Unit) -> Self {
+        self.unit = Some(unit);
+        self
+    }
+    pub fn rule(mut self, rule: Rule) -> Self {
+        self.rule = rule;
+        self
+    }
+    pub fn describe(mut self, description: &'static str) -> Self {
+        self.description = description;
+        self
+    }
+    /// `count` variables, one per index (the name must contain `{i}`).
+    pub fn per(mut self, count: usize) -> Self {
+        self.count = count;
+        self
+    }
+
+    pub fn is_indexed(&self) -> bool {
+        self.name.contains("{i}")
+    }
+
+    /// The name of element `i` (0-based; shown 1-based).
+    pub fn name_of(&self, i: usize) -> String {
+        if self.is_indexed() { self.name.replace("{i}", &(i + 1).to_string()) } else { self.name.to_string() }
+    }
+
+    /// The description of element `i`, with the codes of a choice appended.
+    pub fn description_of(&self, i: usize) -> String {
+        let text = self.description.replace("{i}", &(i + 1).to_string());
+        match self.rule {
+            Rule::Choice(c) => format!("{text} ({})", c.list()),
+            _ => text,
+        }
+    }
+}
+
+/// Shorthands for the accessors of a table.
+impl<M: Model> Access<M> {
+    pub fn real(get: fn(&M::Settings, usize) -> f64, set: Setter<M, f64>) -> Self {
+        Access::Real(Getter::Setting(get), Some(set))
+    }
+    pub fn integer(get: fn(&M::Settings, usize) -> i32, set: Setter<M, i32>) -> Self {
+        Access::Integer(Getter::Setting(get), Some(set))
+    }
+    pub fn boolean(get: fn(&M::Settings, usize) -> bool, set: Setter<M, bool>) -> Self {
+        Access::Boolean(Getter::Setting(get), Some(set))
+    }
+    pub fn real_output(get: fn(&M, usize) -> f64) -> Self {
+        Access::Real(Getter::Output(get), None)
+    }
+    pub fn integer_output(get: fn(&M, usize) -> i32) -> Self {
+        Access::Integer(Getter::Output(get), None)
+    }
+    pub fn boolean_output(get: fn(&M, usize) -> bool) -> Self {
+        Access::Boolean(Getter::Output(get), None)
+    }
+}
