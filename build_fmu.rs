@@ -15,24 +15,25 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use zip::write::SimpleFileOptions;
 
+/// How one model is built.
+type Build = fn(&Options) -> Result<PathBuf, String>;
+
 /// The models this tool builds: (name on the command line, its build). Adding a model is one
 /// line here.
-const MODELS: &[(&str, fn(&Options) -> Result<PathBuf, String>)] = &[
-    ("uav_formation", build::<uav_formation::UavFormation>),
-    ("moving_target", build::<moving_target::MovingTarget>),
-];
+const MODELS: &[(&str, Build)] =
+    &[("uav_formation", build::<uav_formation::UavFormation>), ("moving_target", build::<moving_target::MovingTarget>)];
 
 #[derive(Parser)]
 #[command(about = "Build and package the project's FMI 2.0 Co-Simulation FMUs")]
 struct Args {
-    /// Which model to build (default: all of them).
+    /// Which model to build (default: all of them; with --uavs or --out: uav_formation).
     #[arg(long, value_parser = model_names())]
     model: Option<String>,
     /// Number of UAVs of UavFormation (fixed at build time: FMI 2.0 has no structural parameters).
     #[arg(long, value_parser = clap::value_parser!(u32).range(2..=10_000))]
     uavs: Option<u32>,
-    /// Where to write the .fmu (only with --model; default: target/fmu/<ModelName>.fmu).
-    #[arg(long, requires = "model")]
+    /// Where to write the .fmu (one model only; default: target/fmu/<ModelName>.fmu).
+    #[arg(long)]
     out: Option<PathBuf>,
 }
 
@@ -82,7 +83,13 @@ fn build_library(root: &Path, package: &str, size: Option<(&str, usize)>) -> Res
         .arg("--target-dir")
         .arg(&target);
     if std::env::consts::OS == "linux" {
-        command.arg("--").arg(format!("-Clink-arg=-Wl,--version-script={}", script.display()));
+        // Only the FMI functions exported; and never unloaded while instances live (the registry
+        // of live instances is in the library's static memory, and some importers, Ecos among
+        // them, dlclose and reopen the library between two instantiations).
+        command
+            .arg("--")
+            .arg(format!("-Clink-arg=-Wl,--version-script={}", script.display()))
+            .arg("-Clink-arg=-Wl,-z,nodelete");
     }
     if let Some((variable, n)) = size {
         command.env(variable, n.to_string());
@@ -121,7 +128,8 @@ fn build<M: Model>(opts: &Options) -> Result<PathBuf, String> {
         (Some(variable), Some(n)) => Some((variable, n)),
         _ => None,
     };
-    let out = opts.out.clone().unwrap_or_else(|| opts.root.join("target").join("fmu").join(format!("{}.fmu", info.name)));
+    let out =
+        opts.out.clone().unwrap_or_else(|| opts.root.join("target").join("fmu").join(format!("{}.fmu", info.name)));
     let lib = build_library(&opts.root, info.package, size)?;
     let binary = std::fs::read(&lib).map_err(|e| format!("cannot read {}: {e}", lib.display()))?;
     let table = fmi_export::variables::Table::<M>::of(structure);
@@ -140,13 +148,15 @@ fn build<M: Model>(opts: &Options) -> Result<PathBuf, String> {
 }
 
 fn run(args: Args) -> Result<(), String> {
+    // `build_fmu --uavs N --out PATH` (the interface's form) means the formation.
+    let model = args.model.or_else(|| (args.uavs.is_some() || args.out.is_some()).then(|| "uav_formation".into()));
     let opts = Options {
         root: PathBuf::from(env!("CARGO_MANIFEST_DIR")),
         uavs: args.uavs.map(|n| n as usize),
         out: args.out,
-        all: args.model.is_none(),
+        all: model.is_none(),
     };
-    for (_, build) in MODELS.iter().filter(|(name, _)| args.model.as_deref().is_none_or(|m| m == *name)) {
+    for (_, build) in MODELS.iter().filter(|(name, _)| model.as_deref().is_none_or(|m| m == *name)) {
         build(&opts)?;
     }
     Ok(())

@@ -32,6 +32,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from choices import choice_codes, parse_choice  # noqa: E402
+
 import fmpy  # noqa: E402
 from fmpy import read_model_description, simulate_fmu  # noqa: E402
 
@@ -46,7 +49,7 @@ def parse_args(argv=None):
     parser.add_argument("--fmu", default=default_fmu, help="path to UavFormation.fmu (default: %(default)s)")
     parser.add_argument("--out", default=str(REPO_ROOT / "results"), help="output folder (default: %(default)s)")
     parser.add_argument("--uav-model", default="six_dof",
-                        help="aircraft model, an item name of the uav_model enumeration (default: %(default)s)")
+                        help="aircraft model: kinematic or six_dof, or their codes 1, 2 (default: %(default)s)")
     parser.add_argument("--tau-p", type=float, default=0.1, help="adaptation time-scale factor (paper: 0.1)")
     return parser.parse_args(argv)
 
@@ -59,6 +62,7 @@ class Formation:
         self.path = path
         self.md = read_model_description(str(path))
         self.vars = {v.name: v for v in self.md.modelVariables}
+        self.codes = choice_codes(path)
         self.n = sum(1 for name in self.vars if name.startswith("uav[") and name.endswith("].alive"))
         self.unzipdir = fmpy.extract(str(path))
 
@@ -70,10 +74,11 @@ class Formation:
         return float(v.start) if v.type == "Real" else int(v.start)
 
     def enum_value(self, name, item):
-        items = {i.name: int(i.value) for i in self.vars[name].declaredType.items}
-        if item not in items:
-            sys.exit(f"{name} has no item {item!r}; items: {', '.join(items)}")
-        return items[item]
+        """The code of choice ``item`` (a name or a code) of the Integer choice ``name``."""
+        try:
+            return parse_choice(self.codes, name, item)
+        except ValueError as e:
+            sys.exit(str(e))
 
     def simulate(self, start_values):
         de = self.md.defaultExperiment

@@ -1,6 +1,7 @@
 """Parameter sweeps of UavFormation.fmu on Dask distributed.
 
-    .venv/bin/python examples/sweep.py --loss-time 200 300 400 --tau-p 0.05 0.1 0.2
+    .venv/bin/python examples/sweep.py --lost-uav 3 --loss-time 200 300 400 --tau-p 0.05 0.1 0.2
+    .venv/bin/python examples/sweep.py --lost-uav 3 --adaptation off after_loss --uav-model kinematic
     .venv/bin/python examples/sweep.py --scheduler tcp://HOST:8786 ...   # an existing cluster
 
 Without --scheduler a LocalCluster (one single-threaded worker process per core) runs the sweep.
@@ -21,6 +22,8 @@ import tempfile
 from pathlib import Path
 
 from dask.distributed import Client, LocalCluster, get_worker
+
+from choices import choice_codes, parse_choice
 
 ROOT = Path(__file__).resolve().parents[1]
 N_UAVS = 4
@@ -83,13 +86,20 @@ def main():
     ap.add_argument("--tau-p", type=float, nargs="*")
     ap.add_argument("--lost-uav", type=int, nargs="*")
     ap.add_argument("--wind-north", type=float, nargs="*")
-    ap.add_argument("--adaptation", type=int, nargs="*", help="0 off, 1 after_loss, 2 always")
-    ap.add_argument("--uav-model", type=int, nargs="*", help="1 kinematic, 2 six_dof")
+    ap.add_argument("--adaptation", nargs="*", help="off, after_loss, always (or the codes 0, 1, 2)")
+    ap.add_argument("--uav-model", nargs="*", help="kinematic, six_dof (or the codes 1, 2)")
+    ap.add_argument("--topology", nargs="*", help="chain, ring (or the codes 1, 2)")
     ap.add_argument("--stop-time", type=float, default=900.0)
     ap.add_argument("--out", default=str(ROOT / "results" / "sweep.csv"))
     args = ap.parse_args()
+    codes = choice_codes(args.fmu)
+
+    def choice(variable, values):
+        return [parse_choice(codes, variable, v) for v in values] if values else None
+
     points = grid(loss_time=args.loss_time, tau_p=args.tau_p, lost_uav=args.lost_uav,
-                  wind_north=args.wind_north, adaptation=args.adaptation, uav_model=args.uav_model) or [{}]
+                  wind_north=args.wind_north, adaptation=choice("adaptation", args.adaptation),
+                  uav_model=choice("uav_model", args.uav_model), topology=choice("topology", args.topology)) or [{}]
     fmu_bytes = Path(args.fmu).read_bytes()
     if args.scheduler:
         client = Client(args.scheduler)

@@ -1,14 +1,21 @@
 #!/usr/bin/env bash
-# All tests: lint, Rust unit and integration tests (the latter load the built .fmu through the
-# `fmi` importer), fmpy validate, fmutool -check and the pytest suite driving the FMU with fmpy.
+# All tests: lint, Rust unit and integration tests (the latter load the built .fmu files through
+# the `fmi` importer and read their libraries' symbols), fmpy validate and fmutool -check of every
+# FMU, and the pytest suite driving the FMUs with fmpy, libcosim, Ecos and Dask.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# The suites test the FMUs this checkout builds; an override left in the environment would
+# silently test another build.
+unset UAVFORMATION_FMU
 scripts/setup.sh
 cargo fmt --all --check
 cargo clippy --quiet --workspace --all-targets -- -D warnings
+# The exported C surface of each model (behind its `fmu` feature), linted as built.
+cargo clippy --quiet -p uav_formation -p moving_target --lib --features uav_formation/fmu,moving_target/fmu -- -D warnings
 scripts/build_fmu.sh
-fmu=target/fmu/UavFormation.fmu
 cargo test --release --workspace
-.venv/bin/fmpy validate "$fmu"
-.venv/bin/fmutool -input "$fmu" -check
+for fmu in target/fmu/UavFormation.fmu target/fmu/MovingTarget.fmu; do
+  .venv/bin/fmpy validate "$fmu"
+  .venv/bin/fmutool -input "$fmu" -check
+done
 .venv/bin/python -m pytest -q tests/python

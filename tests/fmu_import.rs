@@ -5,11 +5,11 @@
 use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
 use fmi::traits::{FmiImport, FmiInstance, FmiStatus};
+use fmi_export::fmi2::guid_of;
+use fmi_export::variables::Table;
 use std::f64::consts::FRAC_2_PI;
 use std::path::PathBuf;
 use std::sync::Mutex;
-use fmi_export::fmi2::guid_of;
-use fmi_export::variables::Table;
 use uav_formation::UavFormation;
 use uav_formation::fmu::Uavs;
 use uav_formation::model::params::FormationParams;

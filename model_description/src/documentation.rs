@@ -28,7 +28,8 @@ pub fn index_html<M: Model>(structure: M::Structure) -> String {
     for u in units(&table) {
         let base: Vec<String> = u.base.iter().map(|(b, e)| format!("{b}^{e}")).collect();
         let display = u.display.map_or(String::new(), |d| format!("{} (x {:.6})", d.name, d.factor));
-        let _ = write!(unit_rows, "<tr><td><code>{}</code></td><td>{}</td><td>{display}</td></tr>", u.name, base.join(" "));
+        let _ =
+            write!(unit_rows, "<tr><td><code>{}</code></td><td>{}</td><td>{display}</td></tr>", u.name, base.join(" "));
     }
     let mut rows = String::new();
     for v in table.iter() {

@@ -237,7 +237,10 @@ mod tests {
                 Event::Start(e) if e.name().as_ref() == "Unit" => declared_units.push(attr(&e, "name")),
                 Event::Start(e) if e.name().as_ref() == "SimpleType" => types.push(attr(&e, "name")),
                 Event::Empty(e) if e.name().as_ref() == "Real" => used_units.push(attr(&e, "unit")),
-                Event::Empty(e) if e.name().as_ref() == "Integer" && e.try_get_attribute("declaredType").ok().flatten().is_some() => {
+                Event::Empty(e)
+                    if e.name().as_ref() == "Integer"
+                        && e.try_get_attribute("declaredType").ok().flatten().is_some() =>
+                {
                     declared_types.push(attr(&e, "declaredType"))
                 }
                 Event::Eof => break,
@@ -254,10 +257,6 @@ mod tests {
     }
 
     fn attr(e: &quick_xml::events::BytesStart<'_>, name: &str) -> String {
-        e.try_get_attribute(name)
-            .ok()
-            .flatten()
-            .map(|a| a.value.to_string())
-            .unwrap_or_default()
+        e.try_get_attribute(name).ok().flatten().map(|a| a.value.to_string()).unwrap_or_default()
     }
 }

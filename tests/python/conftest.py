@@ -40,15 +40,28 @@ REPO_ROOT = Path(__file__).resolve().parents[2]
 DEFAULT_FMU = REPO_ROOT / "target" / "fmu" / "UavFormation.fmu"
 N_UAVS = 4
 
-# Enumeration values of fmu-interface.md.
+# Codes of the Integer choices (docs/interface.md).
 KINEMATIC = 1
 CHAIN, RING = 1, 2
 ADAPT_OFF, ADAPT_AFTER_LOSS, ADAPT_ALWAYS = 0, 1, 2
 SIGMOID_ATAN, SIGMOID_TANH = 1, 2
 
+# The paper's scenario: UAV 3 lost at loss_time (300 s). The FMU schedules no loss by default
+# (lost_uav = 0), so the tests that reproduce the paper set it, through simulate() and
+# Instance.setup(), unless they give lost_uav themselves.
+PAPER_LOST_UAV = 3
+
 
 def fmu_location() -> Path:
+    """The FMU under test. ``UAVFORMATION_FMU`` redirects the suite to another build; the test
+    command (scripts/test.sh) unsets it, and the session header names the FMU in use."""
     return Path(os.environ.get("UAVFORMATION_FMU", str(DEFAULT_FMU)))
+
+
+def pytest_report_header(config):
+    override = os.environ.get("UAVFORMATION_FMU")
+    where = f"UAVFORMATION_FMU={override}" if override else "the default build"
+    return f"UavFormation FMU under test: {fmu_location()} ({where})"
 
 
 def missing_fmu_message(path: Path) -> str:
@@ -87,7 +100,7 @@ def variables(md):
 
 @pytest.fixture(scope="session")
 def defaults(variables):
-    """Start values of the parameters as numbers (Real -> float, Integer/Enumeration -> int)."""
+    """Start values of the parameters as numbers (Real -> float, Integer -> int)."""
     out = {}
     for name, v in variables.items():
         if v.start is None:
@@ -191,6 +204,7 @@ def simulate(unzipdir, md, start_values=None, input=None, stop_time=None, cache=
     start_values = dict(start_values or {})
     if force_kinematic:
         start_values.setdefault("uav_model", KINEMATIC)
+    start_values.setdefault("lost_uav", PAPER_LOST_UAV)
     start, stop, step = experiment_grid(md)
     if stop_time is not None:
         stop = stop_time
@@ -306,6 +320,7 @@ class Instance:
         """setupExperiment, enter initialization, set start values, exit initialization."""
         start_values = dict(start_values or {})
         start_values.setdefault("uav_model", KINEMATIC)
+        start_values.setdefault("lost_uav", PAPER_LOST_UAV)
         self.slave.setupExperiment(startTime=start_time)
         self.slave.enterInitializationMode()
         for name, value in start_values.items():

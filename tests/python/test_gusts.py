@@ -21,9 +21,8 @@ def run(sim, **start_values):
 
 def test_gust_parameters_and_defaults(variables, defaults):
     gusts = variables["gusts"]
-    assert gusts.type == "Enumeration" and gusts.causality == "parameter" and gusts.variability == "fixed"
-    items = {int(item.value): item.name for item in gusts.declaredType.items}
-    assert items == {0: "off", 1: "light", 2: "moderate"}
+    assert gusts.type == "Integer" and gusts.causality == "parameter" and gusts.variability == "fixed"
+    assert gusts.declaredType.name == "Gusts" and "0 = off, 1 = light, 2 = moderate" in gusts.description
     seed = variables["gust_seed"]
     assert seed.type == "Integer" and seed.variability == "fixed" and int(seed.min) == 0
     assert defaults["gusts"] == GUSTS_OFF and defaults["gust_seed"] == 1

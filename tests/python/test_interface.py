@@ -93,24 +93,25 @@ PARAMETERS = {
     "V0": ("Real", "m/s", 12.0),
     "rho": ("Real", "m", 100.0),
     "v_f": ("Real", "m/s", 2.0),
-    "k_theta": ("Real", None, 5.0),
-    "k_orbit": ("Real", None, 4.0),
+    "k_theta": ("Real", "1/rad", 5.0),
+    "k_orbit": ("Real", "1", 4.0),
     "orbit_direction": ("Integer", None, 1),
-    "topology": ("Enumeration", None, 1),
+    "topology": ("Integer", None, 1),
     "V_min": ("Real", "m/s", 10.0),
     "V_max": ("Real", "m/s", 14.0),
     "altitude_cmd": ("Real", "m", 100.0),
-    "adaptation": ("Enumeration", None, 1),
-    "tau_p": ("Real", None, 0.1),
-    "a_s": ("Real", None, 2 / PI),
-    "sigmoid": ("Enumeration", None, 1),
-    "lost_uav": ("Integer", None, 3),
+    "adaptation": ("Integer", None, 1),
+    "tau_p": ("Real", "1/rad", 0.1),
+    "a_s": ("Real", "rad/s", 2 / PI),
+    "sigmoid": ("Integer", None, 1),
+    "lost_uav": ("Integer", None, 0),
     "loss_time": ("Real", "s", 300.0),
     "detection_delay": ("Real", "s", 0.0),
-    "uav_model": ("Enumeration", None, None),
+    "uav_model": ("Integer", None, 2),
     "step_size": ("Real", "s", 0.01),
-    "gusts": ("Enumeration", None, 0),
+    "gusts": ("Integer", None, 0),
     "gust_seed": ("Integer", None, 1),
+    "max_internal_steps": ("Integer", None, 1_000_000),
 }
 for _k in range(1, N_UAVS + 1):
     # D[4] is used by the ring; model.md: "in a ring, D_N defaults to 2 pi minus the sum of the others"
@@ -124,6 +125,8 @@ for _i in range(1, N_UAVS + 1):
 INPUTS = {
     "target_north": ("Real", "m", 0.0),
     "target_east": ("Real", "m", 0.0),
+    "target_velocity_north": ("Real", "m/s", 0.0),
+    "target_velocity_east": ("Real", "m/s", 0.0),
     "wind_north": ("Real", "m/s", 0.0),
     "wind_east": ("Real", "m/s", 0.0),
     "wind_down": ("Real", "m/s", 0.0),
@@ -209,22 +212,28 @@ def test_documented_outputs(variables, md):
     assert not problems, "\n".join(problems)
 
 
-def test_enumeration_items(variables):
-    expected = {
-        "topology": {1: "chain", 2: "ring"},
-        "adaptation": {0: "off", 1: "after_loss", 2: "always"},
-        "sigmoid": {1: "atan", 2: "tanh"},
-        "gusts": {0: "off", 1: "light", 2: "moderate"},
-    }
-    for name, items in expected.items():
-        declared = variables[name].declaredType
-        assert declared is not None, f"{name}: no declaredType"
-        got = {int(item.value): item.name for item in declared.items}
-        assert got == items, f"{name}: items {got}, expected {items}"
-    # uav_model: kinematic = 1, six_dof = 2 (the default).
-    got = {int(item.value): item.name for item in variables["uav_model"].declaredType.items}
-    assert got == {1: "kinematic", 2: "six_dof"}, got
-    assert int(variables["uav_model"].start) == 2
+# The choices are Integers with a declared Integer type (libcosim, Ecos and SSP parameter sets
+# cannot set FMI 2.0 Enumerations): name of the type, codes and names.
+CHOICES = {
+    "topology": ("Topology", {1: "chain", 2: "ring"}),
+    "adaptation": ("Adaptation", {0: "off", 1: "after_loss", 2: "always"}),
+    "sigmoid": ("Sigmoid", {1: "atan", 2: "tanh"}),
+    "uav_model": ("UavModel", {1: "kinematic", 2: "six_dof"}),
+    "gusts": ("Gusts", {0: "off", 1: "light", 2: "moderate"}),
+}
+
+
+def test_choices_are_integers_with_declared_types(variables):
+    for name, (type_name, items) in CHOICES.items():
+        v = variables[name]
+        assert v.type == "Integer", f"{name}: {v.type}"
+        declared = v.declaredType
+        assert declared is not None and declared.name == type_name, f"{name}: declared type {declared}"
+        assert declared.type == "Integer"
+        assert (int(declared.min), int(declared.max)) == (min(items), max(items)), name
+        listing = ", ".join(f"{code} = {item}" for code, item in sorted(items.items()))
+        assert listing in v.description, f"{name}: description {v.description!r} lacks {listing!r}"
+    assert int(variables["uav_model"].start) == 2, "six_dof is the default"
 
 
 def test_every_variable_has_description_and_defined_unit(md):
@@ -236,4 +245,6 @@ def test_every_variable_has_description_and_defined_unit(md):
 
 
 def test_log_categories_declared(md):
-    assert md.logCategories, "no LogCategories in modelDescription.xml"
+    names = [c.name for c in md.logCategories]
+    assert names == ["logEvents", "logCalls", "logStatusWarning", "logStatusError", "logStatusFatal"], names
+    assert all((c.description or "").strip() for c in md.logCategories)

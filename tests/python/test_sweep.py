@@ -17,7 +17,7 @@ import sweep  # noqa: E402
 
 
 def test_local_cluster_sweep_matches_direct_runs(fmu_path, params):
-    points = sweep.grid(loss_time=[200.0, 300.0], adaptation=[0], uav_model=[1])
+    points = sweep.grid(loss_time=[200.0, 300.0], lost_uav=[3], adaptation=[0], uav_model=[1])
     fmu_bytes = fmu_path.read_bytes()
     with LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=None) as cluster, Client(cluster) as client:
         rows = sweep.run_sweep(client, fmu_bytes, points, stop_time=900.0)

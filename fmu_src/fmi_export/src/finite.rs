@@ -43,7 +43,7 @@ impl Walker {
 
 type R = Result<(), NonFinite>;
 
-impl<'a> ser::Serializer for &'a mut Walker {
+impl ser::Serializer for &mut Walker {
     type Ok = ();
     type Error = NonFinite;
     type SerializeSeq = Self;
@@ -120,7 +120,13 @@ impl<'a> ser::Serializer for &'a mut Walker {
     fn serialize_newtype_struct<T: Serialize + ?Sized>(self, _: &'static str, value: &T) -> R {
         value.serialize(self)
     }
-    fn serialize_newtype_variant<T: Serialize + ?Sized>(self, _: &'static str, _: u32, v: &'static str, value: &T) -> R {
+    fn serialize_newtype_variant<T: Serialize + ?Sized>(
+        self,
+        _: &'static str,
+        _: u32,
+        v: &'static str,
+        value: &T,
+    ) -> R {
         self.path.push(v);
         value.serialize(&mut *self)?;
         self.path.pop();
@@ -163,7 +169,12 @@ macro_rules! elements {
         }
     )*};
 }
-elements!(SerializeSeq::serialize_element, SerializeTuple::serialize_element, SerializeTupleStruct::serialize_field, SerializeTupleVariant::serialize_field);
+elements!(
+    SerializeSeq::serialize_element,
+    SerializeTuple::serialize_element,
+    SerializeTupleStruct::serialize_field,
+    SerializeTupleVariant::serialize_field
+);
 
 macro_rules! fields {
     ($($trait:ident),*) => {$(

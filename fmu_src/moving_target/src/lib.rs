@@ -7,8 +7,8 @@
 //! answer and long runs accumulate no error. [`motion`] holds the parameters, their validation and
 //! the equations; docs/moving_target.md is the user-facing description.
 
-pub mod motion;
 pub mod fmu;
+pub mod motion;
 
 pub use fmu::MovingTarget;
 

@@ -111,8 +111,10 @@ pub unsafe fn instantiate<M: Model>(
     functions: *const fmi2CallbackFunctions,
     logging_on: fmi2Boolean,
 ) -> fmi2Component {
-    catch_unwind(|| unsafe { instantiate_unguarded::<M>(instance_name, fmu_type, fmu_guid, functions, logging_on != 0) })
-        .unwrap_or(null_mut())
+    catch_unwind(|| unsafe {
+        instantiate_unguarded::<M>(instance_name, fmu_type, fmu_guid, functions, logging_on != 0)
+    })
+    .unwrap_or(null_mut())
 }
 
 unsafe fn instantiate_unguarded<M: Model>(
@@ -144,9 +146,8 @@ unsafe fn instantiate_unguarded<M: Model>(
         return fail("fmuType must be fmi2CoSimulation: this FMU implements FMI 2.0 Co-Simulation only");
     }
     let given_guid = unsafe { super::ffi::optional_string(fmu_guid) }.unwrap_or_default();
-    let handle = registry::reserve();
-    match Instance::<M>::new(logger.clone(), handle, &given_guid) {
-        Ok(instance) => registry::register(handle, Slot { logger, instance: Mutex::new(instance) }),
+    match Instance::<M>::new(logger.clone(), &given_guid) {
+        Ok(instance) => registry::register(registry::reserve(), Slot { logger, instance: Mutex::new(instance) }),
         Err(e) => fail(&e.message),
     }
 }

@@ -79,7 +79,7 @@ impl Scalar for bool {
 
 impl<M: Model> Instance<M> {
     /// A new instance in state Instantiated; `given_guid` must be this binary's GUID.
-    pub fn new(logger: Arc<Logger>, handle: usize, given_guid: &str) -> FmiResult<Self> {
+    pub fn new(logger: Arc<Logger>, given_guid: &str) -> FmiResult<Self> {
         let structure = M::structure();
         let table = Table::of(structure);
         let settings = M::default_settings(structure);
@@ -98,7 +98,7 @@ impl<M: Model> Instance<M> {
             settings,
             run: None,
             clock: Clock::ZERO,
-            states: StateRegistry::new(handle),
+            states: StateRegistry::default(),
             free_requested: false,
             warned: false,
         })
@@ -287,7 +287,8 @@ impl<M: Model> Instance<M> {
             })?;
             parameters |= v.spec.causality == Causality::Parameter;
         }
-        let mut next = if parameters && self.state == ModelState::StepComplete { Some(self.settings.clone()) } else { None };
+        let mut next =
+            if parameters && self.state == ModelState::StepComplete { Some(self.settings.clone()) } else { None };
         let target = next.as_mut().unwrap_or(&mut self.settings);
         for (&vr, &x) in vrs.iter().zip(values) {
             let v = self.table.resolve(vr).ok_or_else(|| FmiError::failed("internal: value reference vanished"))?;

@@ -1,8 +1,12 @@
-//! The registry of live instances: the only global state of the layer. An `fmi2Component` is a
-//! counter handed out here, never an address, so a freed, foreign or made-up component is looked
-//! up and refused, never dereferenced; a double fmi2FreeInstance is a clean no-op; and each
-//! instance sits behind its own lock, so two threads calling one instance at once (which FMI
-//! forbids) get fmi2Error instead of a data race.
+//! The registry of live instances: the only global state of the layer. An `fmi2Component` (and
+//! an `fmi2FMUstate`) is a number handed out here once, never an address, so a freed, foreign or
+//! made-up handle is looked up and refused, never dereferenced; a double fmi2FreeInstance is a
+//! clean no-op; and each instance sits behind its own lock, so two threads calling one instance
+//! at once (which FMI forbids) get fmi2Error instead of a data race.
+//!
+//! The registry lives in the library's static memory, so the library must not be unloaded while
+//! its instances live: Ecos, for one, closes and reopens the library between two instantiations.
+//! `build_fmu` links every library with `-z nodelete`, which makes such a dlclose a no-op.
 
 use super::instance::Instance;
 use super::logger::Logger;
@@ -23,20 +27,23 @@ struct Registry {
     live: BTreeMap<usize, Arc<dyn Any + Send + Sync>>,
 }
 
-static LIVE: Mutex<Registry> = Mutex::new(Registry { next: 1, live: BTreeMap::new() });
+static LIVE: Mutex<Registry> = Mutex::new(Registry { next: 0, live: BTreeMap::new() });
 
 fn registry() -> MutexGuard<'static, Registry> {
     // The lock is never held while model code runs, so poisoning cannot hide a broken registry.
     LIVE.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
 }
 
-/// A fresh handle, never handed out before in this process (it also prefixes the instance's
-/// FMU-state handles, so that a state of one instance is refused by another).
+/// A fresh handle, never handed out before by this library (instances and FMU states share the
+/// sequence, so a state of one instance is refused by another), never NULL. The sequence starts
+/// at a base derived from where this library's registry sits in memory, so that two copies of a
+/// library loaded into one process (an importer that unpacks the FMU twice) hand out different
+/// numbers.
 pub fn reserve() -> usize {
     let mut r = registry();
-    let handle = r.next;
     r.next += 1;
-    handle
+    let base = (std::ptr::addr_of!(LIVE) as usize).wrapping_shl(16);
+    base.wrapping_add(r.next.wrapping_mul(16)).max(16)
 }
 
 /// Makes `slot` live under a [`reserve`]d handle: the `fmi2Component` the importer holds.

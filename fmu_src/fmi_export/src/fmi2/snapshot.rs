@@ -88,29 +88,26 @@ impl<M: Model> Snapshot<M> {
     }
 }
 
-/// The FMU states an instance handed out and has not freed. A handle is the instance's own
-/// handle in the upper half and a counter in the lower, never an address: a state of another
-/// instance, a freed state or a made-up pointer is refused with fmi2Error, never dereferenced.
+/// The FMU states an instance handed out and has not freed. A handle is a number from the
+/// library's registry, unique among all instances and states, never an address: a state of
+/// another instance, a freed state or a made-up pointer is refused with fmi2Error, never
+/// dereferenced.
 pub struct StateRegistry<M: Model> {
-    prefix: usize,
-    next: usize,
     live: BTreeMap<StateHandle, Snapshot<M>>,
 }
 
 pub type StateHandle = usize;
 
-/// The counter's share of a handle: the lower half of its bits.
-const HALF: u32 = usize::BITS / 2;
+impl<M: Model> Default for StateRegistry<M> {
+    fn default() -> Self {
+        StateRegistry { live: BTreeMap::new() }
+    }
+}
 
 impl<M: Model> StateRegistry<M> {
-    pub fn new(instance_handle: usize) -> Self {
-        StateRegistry { prefix: instance_handle << HALF, next: 1, live: BTreeMap::new() }
-    }
-
     /// Hands out a new state; its handle stays valid until `free` (or the instance is freed).
     pub fn issue(&mut self, snapshot: Snapshot<M>) -> StateHandle {
-        let handle = self.prefix | (self.next & ((1 << HALF) - 1));
-        self.next += 1;
+        let handle = super::registry::reserve();
         self.live.insert(handle, snapshot);
         handle
     }

@@ -10,7 +10,12 @@ use uuid::Uuid;
 /// The canonical text of the interface that the GUID hashes: one line per row (its value
 /// references are implied by the order), then the start values of its elements. Linear in the
 /// number of variables, with no per-variable name formatting.
-pub fn interface_text<M: Model>(table: &Table<M>, defaults: &M::Settings, structure: M::Structure, fmi: &str) -> String {
+pub fn interface_text<M: Model>(
+    table: &Table<M>,
+    defaults: &M::Settings,
+    structure: M::Structure,
+    fmi: &str,
+) -> String {
     let mut text = format!("{} {fmi} structure={structure}\n", M::INFO.name);
     for row in table.rows() {
         let _ = writeln!(

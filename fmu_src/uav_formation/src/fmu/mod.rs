@@ -46,7 +46,9 @@ impl UavFormation {
 fn log_events(log: &mut dyn EventLog, events: &[FormationEvent]) {
     for e in events {
         match e {
-            FormationEvent::Lost { uav, time } => log.log(LogKind::Event, format_args!("t = {time}: UAV {} lost", uav + 1)),
+            FormationEvent::Lost { uav, time } => {
+                log.log(LogKind::Event, format_args!("t = {time}: UAV {} lost", uav + 1))
+            }
             FormationEvent::Relinked { uav, time } => log.log(
                 LogKind::Event,
                 format_args!("t = {time}: loss of UAV {} detected, its neighbours re-linked", uav + 1),
@@ -116,7 +118,8 @@ impl Model for UavFormation {
     fn check_shape(settings: &Settings, structure: Uavs) -> Result<(), FormationError> {
         let n = structure.0;
         let p = &settings.params;
-        let lengths = [("D", p.pattern.len()), ("the initial states", p.initial.len()), ("failed", settings.failed.len())];
+        let lengths =
+            [("D", p.pattern.len()), ("the initial states", p.initial.len()), ("failed", settings.failed.len())];
         match lengths.into_iter().find(|(_, len)| *len != n) {
             Some((what, len)) => Err(FormationError::Shape { what, len, expected: n }),
             None => Ok(()),
@@ -158,10 +161,9 @@ impl Model for UavFormation {
         events.extend(self.sim.advance(elapsed_end, settings.environment));
         log_events(log, &events);
         match first_non_finite(self.sim.outputs()) {
-            Some(what) => Err(StepError::Failed(FormationError::Diverged {
-                time: self.sim.start_time() + elapsed_end,
-                what,
-            })),
+            Some(what) => {
+                Err(StepError::Failed(FormationError::Diverged { time: self.sim.start_time() + elapsed_end, what }))
+            }
             None => Ok(()),
         }
     }

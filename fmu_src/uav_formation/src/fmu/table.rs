@@ -112,11 +112,25 @@ pub fn variables(n: usize) -> Vec<Var> {
         .rule(Rule::Sign)
         .describe("Orbit direction lambda: 1 clockwise seen from above, -1 counter-clockwise"),
         choice!("topology", Fixed, Topology, "Communication graph", topology),
-        param!("V_min", Tunable, METRE_PER_SECOND, Rule::Positive, "Lower speed-command limit (V_min < V0 <= V_max)", v_min),
+        param!(
+            "V_min",
+            Tunable,
+            METRE_PER_SECOND,
+            Rule::Positive,
+            "Lower speed-command limit (V_min < V0 <= V_max)",
+            v_min
+        ),
         param!("V_max", Tunable, METRE_PER_SECOND, Rule::Positive, "Upper speed-command limit", v_max),
         param!("altitude_cmd", Tunable, METRE, Rule::Finite, "Commanded altitude h_c", altitude_cmd),
         choice!("adaptation", Tunable, AdaptationMode, "When the adaptation law (paper eq. 4) runs", adaptation),
-        param!("tau_p", Tunable, PER_RADIAN, Rule::Open(0.0, 1.0), "Adaptation time-scale factor, 0 < tau_p < 1", tau_p),
+        param!(
+            "tau_p",
+            Tunable,
+            PER_RADIAN,
+            Rule::Open(0.0, 1.0),
+            "Adaptation time-scale factor, 0 < tau_p < 1",
+            tau_p
+        ),
         param!("a_s", Tunable, RADIAN_PER_SECOND, Rule::Positive, "Adaptation amplitude a_s", a_s),
         choice!("sigmoid", Tunable, Sigmoid, "Sigmoid f_sigm of the adaptation law", sigmoid),
         Var::parameter("lost_uav", Fixed, Acc::integer(|s, _| s.params.lost_uav, |s, _, x| s.params.lost_uav = x))

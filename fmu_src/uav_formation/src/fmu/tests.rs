@@ -101,12 +101,8 @@ impl Fmu {
         x
     }
     fn reals(&self) -> Vec<f64> {
-        let vrs: Vec<u32> = self
-            .table
-            .iter()
-            .filter(|v| v.spec.access.var_type() == VarType::Real)
-            .map(|v| v.vr)
-            .collect();
+        let vrs: Vec<u32> =
+            self.table.iter().filter(|v| v.spec.access.var_type() == VarType::Real).map(|v| v.vr).collect();
         let mut out = vec![0.0; vrs.len()];
         assert_eq!(unsafe { fmi2GetReal(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) }, OK);
         out

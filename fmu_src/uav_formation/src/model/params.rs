@@ -38,7 +38,8 @@ pub enum Topology {
 
 impl Items for Topology {
     const CHOICES: Choices = Choices { type_name: "Topology", items: &[(1, "chain"), (2, "ring")] };
-    const VARIANTS: &'static [Self] = &[Self::Chain, Self::Ring];}
+    const VARIANTS: &'static [Self] = &[Self::Chain, Self::Ring];
+}
 
 /// When the adaptation law (paper eq. 4) runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -50,8 +51,10 @@ pub enum AdaptationMode {
 }
 
 impl Items for AdaptationMode {
-    const CHOICES: Choices = Choices { type_name: "Adaptation", items: &[(0, "off"), (1, "after_loss"), (2, "always")] };
-    const VARIANTS: &'static [Self] = &[Self::Off, Self::AfterLoss, Self::Always];}
+    const CHOICES: Choices =
+        Choices { type_name: "Adaptation", items: &[(0, "off"), (1, "after_loss"), (2, "always")] };
+    const VARIANTS: &'static [Self] = &[Self::Off, Self::AfterLoss, Self::Always];
+}
 
 /// The odd sigmoid `f_sigm` of paper eq. 4.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -62,7 +65,8 @@ pub enum Sigmoid {
 
 impl Items for Sigmoid {
     const CHOICES: Choices = Choices { type_name: "Sigmoid", items: &[(1, "atan"), (2, "tanh")] };
-    const VARIANTS: &'static [Self] = &[Self::Atan, Self::Tanh];}
+    const VARIANTS: &'static [Self] = &[Self::Atan, Self::Tanh];
+}
 
 impl Sigmoid {
     pub fn apply(self, x: f64) -> f64 {
@@ -83,7 +87,8 @@ pub enum UavModelKind {
 
 impl Items for UavModelKind {
     const CHOICES: Choices = Choices { type_name: "UavModel", items: &[(1, "kinematic"), (2, "six_dof")] };
-    const VARIANTS: &'static [Self] = &[Self::Kinematic, Self::SixDof];}
+    const VARIANTS: &'static [Self] = &[Self::Kinematic, Self::SixDof];
+}
 
 /// Dryden gusts (Beard & McLain section 4.4, table 4.1 at low altitude); six_dof only.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -97,7 +102,8 @@ pub enum GustIntensity {
 
 impl Items for GustIntensity {
     const CHOICES: Choices = Choices { type_name: "Gusts", items: &[(0, "off"), (1, "light"), (2, "moderate")] };
-    const VARIANTS: &'static [Self] = &[Self::Off, Self::Light, Self::Moderate];}
+    const VARIANTS: &'static [Self] = &[Self::Off, Self::Light, Self::Moderate];
+}
 
 /// Initial state of one UAV.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
