@@ -23,10 +23,16 @@ impl<T: StateVector> StateVector for Vec<T> {
 /// One RK4 step of length `h` for `x' = f(x)` (the right-hand side is autonomous over a step:
 /// inputs are held constant across a communication step, co-simulation's zero-order hold).
 pub fn rk4_step<S: StateVector>(x: &S, h: f64, mut f: impl FnMut(&S) -> S) -> S {
-    let k1 = f(x);
-    let k2 = f(&x.add_scaled(0.5 * h, &k1));
-    let k3 = f(&x.add_scaled(0.5 * h, &k2));
-    let k4 = f(&x.add_scaled(h, &k3));
+    rk4_step_at(0.0, x, h, |_, x| f(x))
+}
+
+/// One RK4 step of length `h` from time `t` for `x' = f(t, x)`: the stages are evaluated at
+/// t, t + h/2, t + h/2 and t + h (the formation's target moves within a communication step).
+pub fn rk4_step_at<S: StateVector>(t: f64, x: &S, h: f64, mut f: impl FnMut(f64, &S) -> S) -> S {
+    let k1 = f(t, x);
+    let k2 = f(t + 0.5 * h, &x.add_scaled(0.5 * h, &k1));
+    let k3 = f(t + 0.5 * h, &x.add_scaled(0.5 * h, &k2));
+    let k4 = f(t + h, &x.add_scaled(h, &k3));
     // x + h/6 (k1 + 2 k2 + 2 k3 + k4), written as successive scaled additions.
     x.add_scaled(h / 6.0, &k1).add_scaled(h / 3.0, &k2).add_scaled(h / 3.0, &k3).add_scaled(h / 6.0, &k4)
 }
