@@ -4,7 +4,7 @@
 use super::aircraft::{Aircraft, Commands, GustNoise, Kinematics};
 use super::environment::Environment;
 use super::guidance::orbit_commands;
-use super::integrator::{StateVector, rk4_step};
+use super::integrator::{StateVector, rk4_step_at};
 use super::outputs::{FormationOutputs, UavOutputs};
 use super::params::{AdaptationMode, FormationParams, Topology};
 use super::phase::{Coordination, DesiredCopies, adaptation_rate, coordinate, orbit_angle};
@@ -64,6 +64,9 @@ pub struct Formation<A: Aircraft> {
     /// A loss has been detected (re-linking happened): switches on `after_loss` adaptation.
     loss_detected: bool,
     environment: Environment,
+    /// Start of the current (or last) communication step: the time at which the environment's
+    /// target position holds; within the step it is extrapolated with the target velocity.
+    step_start: f64,
     outputs: FormationOutputs,
     /// White-noise generator of the gust filters, seeded from `gust_seed`; its state is part of
     /// the formation's (clone = FMU snapshot, serialisation), so a restored run draws the same
@@ -103,6 +106,7 @@ impl<A: Aircraft> Formation<A> {
             scheduled_loss_done: false,
             loss_detected: false,
             environment,
+            step_start: start_time,
             outputs: FormationOutputs::default(),
             gust_rng,
         };
@@ -160,9 +164,11 @@ impl<A: Aircraft> Formation<A> {
     }
 
     /// Integrates to `t_end` under `environment`, landing exactly on every loss and re-linking
-    /// time in between; returns what happened.
+    /// time in between; returns what happened. The current time is the step's start: the target
+    /// is `environment.target()` there and moves on with `environment.target_velocity()`.
     pub fn advance(&mut self, t_end: f64, environment: Environment) -> Vec<FormationEvent> {
         self.environment = environment;
+        self.step_start = self.time;
         let mut events = Vec::new();
         let h = self.params.step_size;
         while self.time < t_end {
@@ -174,7 +180,7 @@ impl<A: Aircraft> Formation<A> {
             }
             if dt > 0.0 {
                 let noise = self.draw_gust_noise(dt);
-                let state = rk4_step(&self.state, dt, |x| self.derivative(x, &noise));
+                let state = rk4_step_at(self.time, &self.state, dt, |t, x| self.derivative(t, x, &noise));
                 self.state = state;
             }
             self.time = if self.time + dt >= stop { stop } else { self.time + dt };
@@ -245,11 +251,12 @@ impl<A: Aircraft> Formation<A> {
         }
     }
 
-    /// Orbit angle and distance of every aircraft (lost ones frozen where they were lost).
-    fn orbit_angles(&self, x: &FormationState<A::State>) -> (Vec<Kinematics>, Vec<(f64, f64)>) {
+    /// Orbit angle and distance of every aircraft (lost ones frozen where they were lost) at time
+    /// `t`, around the target extrapolated from the step's start to `t`.
+    fn orbit_angles(&self, t: f64, x: &FormationState<A::State>) -> (Vec<Kinematics>, Vec<(f64, f64)>) {
         let wind = &self.environment.wind;
         let kin: Vec<Kinematics> = x.aircraft.iter().map(|s| self.aircraft.kinematics(s, wind)).collect();
-        let target = self.environment.target();
+        let target = self.environment.target_at(t - self.step_start);
         let angles = kin.iter().map(|k| orbit_angle(k.north, k.east, target)).collect();
         (kin, angles)
     }
@@ -263,10 +270,10 @@ impl<A: Aircraft> Formation<A> {
         orbit_commands(&self.params, angle.0, angle.1, kin.course, c.speed_cmd)
     }
 
-    /// Right-hand side of the whole formation under the step's gust noise (`noise[i]` for UAV i;
-    /// empty = none); lost UAVs (gust filters included) and their copies are frozen.
-    fn derivative(&self, x: &FormationState<A::State>, noise: &[GustNoise]) -> FormationState<A::State> {
-        let (kin, angles) = self.orbit_angles(x);
+    /// Right-hand side of the whole formation at time `t` under the step's gust noise (`noise[i]`
+    /// for UAV i; empty = none); lost UAVs (gust filters included) and their copies are frozen.
+    fn derivative(&self, t: f64, x: &FormationState<A::State>, noise: &[GustNoise]) -> FormationState<A::State> {
+        let (kin, angles) = self.orbit_angles(t, x);
         let adapt = self.adaptation_on();
         let wind = &self.environment.wind;
         let mut aircraft = Vec::with_capacity(x.aircraft.len());
@@ -294,7 +301,7 @@ impl<A: Aircraft> Formation<A> {
     }
 
     fn update_outputs(&mut self) {
-        let (kin, angles) = self.orbit_angles(&self.state);
+        let (kin, angles) = self.orbit_angles(self.time, &self.state);
         let wind = self.environment.wind;
         let mut objective = 0.0;
         for i in 0..self.status.len() {
