@@ -1,9 +1,9 @@
 //! The formation: N aircraft, their phase coordination, the loss events and the adaptation law,
 //! advanced by fixed-step RK4 that lands exactly on every event (model.md sections 1-5).
 
-use super::aircraft::{Aircraft, Commands, GustNoise, Kinematics};
+use super::aircraft::{Aircraft, GustNoise, Kinematics};
 use super::environment::Environment;
-use super::guidance::orbit_commands;
+use super::guidance::{OrbitCommand, orbit_commands};
 use super::integrator::{StateVector, rk4_step_at};
 use super::outputs::{FormationOutputs, UavOutputs};
 use super::params::{AdaptationMode, FormationParams, Topology};
@@ -67,6 +67,9 @@ pub struct Formation<A: Aircraft> {
     /// Start of the current (or last) communication step: the time at which the environment's
     /// target position holds; within the step it is extrapolated with the target velocity.
     step_start: f64,
+    /// Per UAV, the first communication point at which its target could not be orbited
+    /// (`guidance::ORBITABLE_FRACTION`): the FMU warns once when an entry becomes `Some`.
+    unorbitable: Vec<Option<f64>>,
     outputs: FormationOutputs,
     /// White-noise generator of the gust filters, seeded from `gust_seed`; its state is part of
     /// the formation's (clone = FMU snapshot, serialisation), so a restored run draws the same
@@ -107,6 +110,7 @@ impl<A: Aircraft> Formation<A> {
             loss_detected: false,
             environment,
             step_start: start_time,
+            unorbitable: vec![None; n],
             outputs: FormationOutputs::default(),
             gust_rng,
         };
@@ -129,6 +133,14 @@ impl<A: Aircraft> Formation<A> {
     }
     pub fn state(&self) -> &FormationState<A::State> {
         &self.state
+    }
+    /// Per UAV (0-based), the first communication point at which |v_t - wind| exceeded
+    /// `guidance::ORBITABLE_FRACTION` of its horizontal airspeed, so that the guidance could not
+    /// orbit the target and saturated (docs/guidance.md section 5); `None` while it never did.
+    /// Part of the state (snapshots restore it), so a caller that warns when an entry turns from
+    /// `None` to `Some` across `advance` warns once per run and UAV.
+    pub fn unorbitable(&self) -> &[Option<f64>] {
+        &self.unorbitable
     }
 
     /// Replaces parameters that can change mid-run (gains, limits, adaptation settings).
@@ -266,8 +278,9 @@ impl<A: Aircraft> Formation<A> {
         coordinate(&self.params, angles[i].0, nb.succ.map(|j| angles[j].0), nb.pred.map(|j| angles[j].0), copies)
     }
 
-    fn commands(&self, kin: &Kinematics, angle: (f64, f64), c: &Coordination) -> Commands {
-        orbit_commands(&self.params, angle.0, angle.1, kin.course, c.speed_cmd)
+    fn commands(&self, kin: &Kinematics, angle: (f64, f64), c: &Coordination) -> OrbitCommand {
+        let env = &self.environment;
+        orbit_commands(&self.params, angle.0, angle.1, kin, c.speed_cmd, env.target_velocity(), &env.wind)
     }
 
     /// Right-hand side of the whole formation at time `t` under the step's gust noise (`noise[i]`
@@ -287,7 +300,8 @@ impl<A: Aircraft> Formation<A> {
             }
             let c = self.coordination(i, &angles, d);
             let n = noise.get(i).unwrap_or(&GustNoise::ZERO);
-            aircraft.push(self.aircraft.derivative(s, &self.commands(&kin[i], angles[i], &c), wind, n));
+            let cmd = self.commands(&kin[i], angles[i], &c).commands;
+            aircraft.push(self.aircraft.derivative(s, &cmd, wind, n));
             copies.push(if adapt {
                 DesiredCopies {
                     next: c.error_next.map_or(0.0, |e| adaptation_rate(&self.params, e)),
@@ -300,6 +314,8 @@ impl<A: Aircraft> Formation<A> {
         FormationState { aircraft, copies }
     }
 
+    /// The outputs at the current time, and the unorbitable flags (checked at every
+    /// communication point, loss instants and re-tunings included).
     fn update_outputs(&mut self) {
         let (kin, angles) = self.orbit_angles(self.time, &self.state);
         let wind = self.environment.wind;
@@ -311,7 +327,10 @@ impl<A: Aircraft> Formation<A> {
             }
             let d = self.state.copies[i];
             let c = self.coordination(i, &angles, &d);
-            let cmd = self.commands(&kin[i], angles[i], &c);
+            let OrbitCommand { commands: cmd, unorbitable } = self.commands(&kin[i], angles[i], &c);
+            if unorbitable && self.unorbitable[i].is_none() {
+                self.unorbitable[i] = Some(self.time);
+            }
             let (en, ep) = (c.error_next.unwrap_or(0.0), c.error_prev.unwrap_or(0.0));
             objective += 0.25 * (en * en + ep * ep);
             *self.outputs_slot(i) = UavOutputs {

@@ -1,20 +1,241 @@
-//! Orbit-following vector field (Beard & McLain ch. 10, eq. 10.13; model.md section 4).
+//! Orbit guidance (model.md section 4; docs/guidance.md): Beard & McLain's orbit-following vector
+//! field (ch. 10, eq. 10.13) flown in the frame of a possibly moving target, with the wind
+//! triangle that turns the field's relative direction into a ground course and an air-relative
+//! heading, and the exact rate feed-forwards of both.
 
-use super::aircraft::Commands;
+use super::aircraft::{Commands, Kinematics, Wind};
 use super::angles::unwrap_near;
 use super::params::FormationParams;
 use std::f64::consts::FRAC_PI_2;
 
-/// chi_c = phi + lambda (pi/2 + atan(k_orbit (d - rho) / rho)), unwrapped to within pi of the
-/// current course; with the airspeed command from the phase layer and the orbit's curvature
-/// lambda / rho as turn-rate feed-forward.
-pub fn orbit_commands(p: &FormationParams, phi: f64, distance: f64, course: f64, speed_cmd: f64) -> Commands {
+/// The largest |a| = |v_t - wind| the guidance compensates, as a fraction of the aircraft's
+/// horizontal airspeed V. At |a| >= V the target cannot be orbited (some direction of the orbit
+/// needs a relative speed s <= 0); near it the slowest side of the orbit is passed at
+/// s = V - |a|. Above this fraction `a` is scaled down to it (`WindTriangle::solve`): the
+/// aircraft then still flies the field at its airspeed, heads for the target from afar and drifts
+/// back at no more than |a| - V relative to it, and the formation reports the target unorbitable.
+pub const ORBITABLE_FRACTION: f64 = 0.99;
+
+/// The wind triangle of the orbit for one relative direction chi_rel: with u = (cos, sin) chi_rel
+/// and a = v_t - wind, the relative speed s >= 0 that makes |a + s u| = V, and the directions and
+/// rates that follow from it (docs/guidance.md section 2).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WindTriangle {
+    /// Relative speed s along u (m/s): the ground velocity is v + s u.
+    pub s: f64,
+    /// Course over ground minus chi_rel: the direction of v + s u relative to u (rad).
+    pub course_offset: f64,
+    /// Air-relative heading minus chi_rel: the direction of a + s u relative to u (rad).
+    pub heading_offset: f64,
+    /// d chi_c / d chi_rel.
+    pub course_gain: f64,
+    /// d psi_c / d chi_rel = s / R.
+    pub heading_gain: f64,
+    /// d psi_c / dV at fixed chi_rel = -b' / (R V) (rad per m/s); 0 when saturated, where a scales
+    /// with V and the heading offset does not depend on it.
+    pub heading_per_airspeed: f64,
+    /// |a| exceeded ORBITABLE_FRACTION V and was scaled down to it.
+    pub saturated: bool,
+}
+
+impl WindTriangle {
+    /// Solves the triangle for relative direction `chi_rel`, target velocity `target_velocity`
+    /// and horizontal wind `wind` (north, east), at horizontal airspeed `airspeed`.
+    ///
+    /// In the frame of u (b = a.u, b' = cross(u, a), so b^2 + b'^2 = |a|^2):
+    /// R = sqrt(V^2 - b'^2), s = R - b; the air-relative velocity a + s u has the components
+    /// (R, b') along and across u, the ground velocity v + s u the components (v.u + s, cross(u, v)).
+    /// Computed this way, a = v = 0 gives s = V and offsets of exactly zero: the still-air law.
+    pub fn solve(chi_rel: f64, target_velocity: (f64, f64), wind: (f64, f64), airspeed: f64) -> Self {
+        let (sin, cos) = chi_rel.sin_cos();
+        let raw = (target_velocity.0 - wind.0, target_velocity.1 - wind.1);
+        let limit = ORBITABLE_FRACTION * airspeed;
+        let norm = raw.0.hypot(raw.1);
+        let saturated = norm > limit;
+        // a, and the target velocity v = wind + a that goes with it (v_t itself when unsaturated).
+        let (a, v) = if saturated {
+            let k = limit / norm;
+            let a = (k * raw.0, k * raw.1);
+            (a, (wind.0 + a.0, wind.1 + a.1))
+        } else {
+            (raw, target_velocity)
+        };
+        let b = a.0 * cos + a.1 * sin;
+        let b_perp = cos * a.1 - sin * a.0;
+        // R^2 = b^2 - |a|^2 + V^2 = V^2 - b'^2 >= V^2 (1 - fraction^2) > 0; factored for accuracy.
+        let r = ((airspeed - b_perp) * (airspeed + b_perp)).max(0.0).sqrt();
+        let s = r - b;
+        let heading_gain = if r > 0.0 { s / r } else { 1.0 };
+        let heading_per_airspeed = if saturated || r * airspeed <= 0.0 { 0.0 } else { -b_perp / (r * airspeed) };
+        // ds/dchi_rel = -b' s / R.
+        let s_prime = -b_perp * heading_gain;
+        let (along, across) = (v.0 * cos + v.1 * sin + s, cos * v.1 - sin * v.0);
+        let g2 = along * along + across * across;
+        // cross(g, dg/dchi) / |g|^2 with dg/dchi = s' u + s u_perp:
+        // s' cross(v, u) + s (v.u) + s^2, and cross(v, u) = -across.
+        let v_dot_u = v.0 * cos + v.1 * sin;
+        let numerator = s_prime * -across + s * v_dot_u + s * s;
+        let course_gain = if g2 > 0.0 { numerator / g2 } else { 0.0 };
+        WindTriangle {
+            s,
+            course_offset: across.atan2(along),
+            heading_offset: b_perp.atan2(r),
+            course_gain,
+            heading_gain,
+            heading_per_airspeed,
+            saturated,
+        }
+    }
+}
+
+/// The commands of one aircraft and whether its target could be orbited.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OrbitCommand {
+    pub commands: Commands,
+    /// The wind triangle saturated (|v_t - wind| > ORBITABLE_FRACTION V): the target cannot be
+    /// orbited at this airspeed.
+    pub unorbitable: bool,
+}
+
+/// The vector field in the target's frame: from the orbit angle `phi` and distance `distance`
+/// of the aircraft around the (extrapolated) target,
+/// chi_rel = phi + lambda (pi/2 + atan(k_orbit (d - rho) / rho)) is the desired direction of the
+/// velocity relative to the target; the wind triangle gives the course (unwrapped to within pi
+/// of the current course) and air-relative heading (within pi of the current one), and the
+/// relative speed s, whose curvature feed-forward lambda s / rho, times the triangle's gains, is
+/// the rate feed-forward of each (plus, for the heading, its sensitivity to the airspeed, which an
+/// aircraft that knows its airspeed rate adds). With v_t = 0 and no wind: course = heading =
+/// chi_rel, both rates lambda V / rho and no airspeed sensitivity: the still-air law.
+pub fn orbit_commands(
+    p: &FormationParams,
+    phi: f64,
+    distance: f64,
+    kin: &Kinematics,
+    speed_cmd: f64,
+    target_velocity: (f64, f64),
+    wind: &Wind,
+) -> OrbitCommand {
     let lambda = p.lambda();
-    let chi_c = phi + lambda * (FRAC_PI_2 + (p.k_orbit * (distance - p.rho) / p.rho).atan());
-    Commands {
-        airspeed: speed_cmd,
-        course: unwrap_near(chi_c, course),
-        altitude: p.altitude_cmd,
-        curvature: lambda / p.rho,
+    let chi_rel = phi + lambda * (FRAC_PI_2 + (p.k_orbit * (distance - p.rho) / p.rho).atan());
+    let tri = WindTriangle::solve(chi_rel, target_velocity, (wind.north, wind.east), kin.horizontal_airspeed);
+    let chi_rel_rate = lambda / p.rho * tri.s;
+    OrbitCommand {
+        commands: Commands {
+            airspeed: speed_cmd,
+            course: unwrap_near(chi_rel + tri.course_offset, kin.course),
+            heading: unwrap_near(chi_rel + tri.heading_offset, kin.air_heading),
+            altitude: p.altitude_cmd,
+            course_rate: chi_rel_rate * tri.course_gain,
+            heading_rate: chi_rel_rate * tri.heading_gain,
+            heading_per_airspeed: tri.heading_per_airspeed,
+        },
+        unorbitable: tri.saturated,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::angles::wrap;
+    use std::f64::consts::TAU;
+
+    /// (target velocity, wind, airspeed).
+    type Case = ((f64, f64), (f64, f64), f64);
+
+    /// A few target velocities, winds and airspeeds, feasible ones and one beyond the limit.
+    fn cases() -> Vec<Case> {
+        vec![
+            ((0.0, 0.0), (0.0, 0.0), 12.0),
+            ((3.0, 0.0), (0.0, 0.0), 12.0),
+            ((0.0, 0.0), (0.0, 3.0), 11.0),
+            ((2.0, -4.0), (-1.5, 2.5), 13.0),
+            ((-5.0, 1.0), (3.0, 3.0), 10.0),
+            ((0.0, 0.0), (-11.0, 0.0), 11.5),
+            ((20.0, 0.0), (0.0, 0.0), 12.0), // beyond the limit: saturated
+        ]
+    }
+
+    /// a = v_t - wind, scaled down to ORBITABLE_FRACTION V when longer.
+    fn effective_a(vt: (f64, f64), w: (f64, f64), v: f64) -> (f64, f64) {
+        let raw = (vt.0 - w.0, vt.1 - w.1);
+        let scale = (ORBITABLE_FRACTION * v / raw.0.hypot(raw.1)).min(1.0);
+        (scale * raw.0, scale * raw.1)
+    }
+
+    /// The triangle closes: the air-relative velocity a + s u has magnitude V and the heading's
+    /// direction, the ground velocity v + s u = (a + s u) + wind the course's direction, s > 0.
+    /// 1e-12: a handful of roundings on numbers of size 10.
+    #[test]
+    fn the_triangle_closes() {
+        for (vt, w, v) in cases() {
+            for k in 0..72 {
+                let chi = f64::from(k) * TAU / 72.0 - 3.0;
+                let t = WindTriangle::solve(chi, vt, w, v);
+                let u = (chi.cos(), chi.sin());
+                let raw = (vt.0 - w.0, vt.1 - w.1);
+                let a = effective_a(vt, w, v);
+                let air = (a.0 + t.s * u.0, a.1 + t.s * u.1);
+                let ground = (air.0 + w.0, air.1 + w.1);
+                assert!(t.s > 0.0, "s {} for {vt:?} {w:?} {v}", t.s);
+                assert!((air.0.hypot(air.1) - v).abs() < 1e-12);
+                assert!(wrap(air.1.atan2(air.0) - chi - t.heading_offset).abs() < 1e-12);
+                assert!(wrap(ground.1.atan2(ground.0) - chi - t.course_offset).abs() < 1e-12);
+                assert_eq!(t.saturated, raw.0.hypot(raw.1) > ORBITABLE_FRACTION * v);
+            }
+        }
+    }
+
+    /// The gains are the derivatives of the offsets' directions with respect to chi_rel: central
+    /// differences with step 1e-5 have a truncation error ~1e-10 and a rounding error ~1e-11
+    /// (1e-16 / 1e-5): 1e-8 is far above both and far below any wrong formula.
+    #[test]
+    fn the_gains_are_the_derivatives() {
+        let h = 1e-5;
+        for (vt, w, v) in cases() {
+            for k in 0..72 {
+                let chi = f64::from(k) * TAU / 72.0 - 3.0;
+                let t = WindTriangle::solve(chi, vt, w, v);
+                let (p, m) = (WindTriangle::solve(chi + h, vt, w, v), WindTriangle::solve(chi - h, vt, w, v));
+                let course = (2.0 * h + wrap(p.course_offset - m.course_offset)) / (2.0 * h);
+                let heading = (2.0 * h + wrap(p.heading_offset - m.heading_offset)) / (2.0 * h);
+                assert!((course - t.course_gain).abs() < 1e-8, "course {course} vs {} at {chi}", t.course_gain);
+                assert!((heading - t.heading_gain).abs() < 1e-8, "heading {heading} vs {}", t.heading_gain);
+                // ds/dchi_rel = -b' s / R = -b' heading_gain, b' = cross(u, a).
+                let a = effective_a(vt, w, v);
+                let b_perp = chi.cos() * a.1 - chi.sin() * a.0;
+                let ds = (p.s - m.s) / (2.0 * h);
+                assert!((ds + b_perp * t.heading_gain).abs() < 1e-8, "ds {ds}");
+            }
+        }
+    }
+
+    /// The airspeed sensitivity is the derivative of the heading offset with respect to V (central
+    /// differences with step 1e-5 m/s; 1e-8 as above).
+    #[test]
+    fn the_airspeed_sensitivity_is_the_derivative() {
+        let h = 1e-5;
+        for (vt, w, v) in cases() {
+            for k in 0..72 {
+                let chi = f64::from(k) * TAU / 72.0 - 3.0;
+                let t = WindTriangle::solve(chi, vt, w, v);
+                let (p, m) = (WindTriangle::solve(chi, vt, w, v + h), WindTriangle::solve(chi, vt, w, v - h));
+                let d = wrap(p.heading_offset - m.heading_offset) / (2.0 * h);
+                assert!((d - t.heading_per_airspeed).abs() < 1e-8, "{d} vs {}", t.heading_per_airspeed);
+            }
+        }
+    }
+
+    /// Still air and a standing target: exactly the vector field of before, s = V, course =
+    /// heading = chi_rel, gains exactly 1 (bit for bit, which keeps runs without v_t and wind
+    /// identical to those of the still-air law).
+    #[test]
+    fn still_air_is_the_plain_vector_field() {
+        for k in 0..72 {
+            let chi = f64::from(k) * TAU / 72.0 - 3.0;
+            let t = WindTriangle::solve(chi, (0.0, 0.0), (0.0, 0.0), 12.3);
+            assert_eq!((t.s, t.course_gain, t.heading_gain, t.heading_per_airspeed), (12.3, 1.0, 1.0, 0.0));
+            assert_eq!((t.course_offset, t.heading_offset), (0.0, 0.0));
+            assert!(!t.saturated);
+        }
     }
 }

@@ -59,6 +59,11 @@ impl Simulation {
     pub fn status(&self) -> &[UavStatus] {
         each!(self, f => f.status())
     }
+    /// Per UAV, the first communication point at which its target could not be orbited
+    /// (`Formation::unorbitable`).
+    pub fn unorbitable(&self) -> &[Option<f64>] {
+        each!(self, f => f.unorbitable())
+    }
     pub fn retune(&mut self, params: FormationParams) {
         each!(self, f => f.retune(params))
     }

@@ -14,7 +14,7 @@ fn start() -> InitialCondition {
 }
 
 fn level(course: f64) -> Commands {
-    Commands { airspeed: V0, course, altitude: 100.0, curvature: 0.0 }
+    Commands::level(V0, course, 100.0)
 }
 
 /// Flies one aircraft for `t_end` s at step H; `cmd` gives the commands from time and
@@ -173,7 +173,7 @@ fn airspeed_step_settles() {
     }
 }
 
-/// Steady orbit under the vector field (model.md section 4) with the curvature feed-forward:
+/// Steady orbit under the vector field (model.md section 4) with the course-rate feed-forward:
 /// from 300 s to 600 s the radius stays within 2 % of rho = 100 m. The course integrator makes
 /// the loop type 2 for the ramp chi_c(t), so the steady radius error should be far below that.
 #[test]
@@ -187,7 +187,7 @@ fn steady_orbit_radius_within_two_percent() {
     let x0 = ac.initial_state(&start(), V0, &wind);
     let cmd = |_: f64, k: &Kinematics| {
         let (phi, d) = orbit_angle(k.north, k.east, (0.0, 0.0));
-        orbit_commands(&p, phi, d, k.course, V0)
+        orbit_commands(&p, phi, d, k, V0, (0.0, 0.0), &wind).commands
     };
     let (mut lo, mut hi) = (f64::MAX, f64::MIN);
     let (mut dv, mut dh): (f64, f64) = (0.0, 0.0);

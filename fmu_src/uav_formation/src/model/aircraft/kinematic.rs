@@ -1,9 +1,11 @@
 //! Kinematic guidance model (Beard & McLain, Small Unmanned Aircraft, ch. 9; model.md 5.1).
 //!
-//! States: north, east, altitude, airspeed V and course chi. The airspeed and altitude follow
-//! their commands as first-order systems (eq. 9.19-9.20 form); the course follows a first-order
-//! law plus the orbit's turn-rate feed-forward, limited by the bank angle (coordinated turn,
-//! chi_dot = g tan(phi) / V, eq. 9.14).
+//! States: north, east, altitude, airspeed V and heading chi (the direction of the air-relative
+//! velocity). The airspeed and altitude follow their commands as first-order systems (eq.
+//! 9.19-9.20 form); the heading follows the commanded air-relative heading psi_c as a first-order
+//! law plus the guidance's heading-rate feed-forward, limited by the bank angle (coordinated turn,
+//! chi_dot = g tan(phi) / V, eq. 9.14). Tracking the heading, not the ground course, is what the
+//! state can do exactly in wind: chi is air-relative (docs/guidance.md).
 
 use super::{Aircraft, AircraftReport, Commands, GustNoise, Kinematics, Wind};
 use crate::model::angles::wrap;
@@ -19,8 +21,8 @@ pub const GRAVITY: f64 = 9.80665;
 pub struct KinematicAircraft {
     /// Airspeed response b_Va (1/s): V' = b_Va (V_c - V).
     pub b_airspeed: f64,
-    /// Course response b_chi (1/s): chi' = b_chi wrap(chi_c - chi) + feed-forward.
-    pub b_course: f64,
+    /// Heading response b_chi (1/s): chi' = b_chi wrap(psi_c - chi) + feed-forward.
+    pub b_heading: f64,
     /// Altitude response b_h (1/s): h' = b_h (h_c - h), limited to +-`max_climb_rate`.
     pub b_altitude: f64,
     pub max_climb_rate: f64,
@@ -32,7 +34,7 @@ impl Default for KinematicAircraft {
     fn default() -> Self {
         KinematicAircraft {
             b_airspeed: 1.0,
-            b_course: 1.0,
+            b_heading: 1.0,
             b_altitude: 0.5,
             max_climb_rate: 2.5,
             max_roll: 45f64.to_radians(),
@@ -48,7 +50,8 @@ pub struct KinematicState {
     pub altitude: f64,
     /// Airspeed V (m/s).
     pub airspeed: f64,
-    /// Direction of the air-relative velocity chi (rad); the course when there is no wind.
+    /// Heading chi (rad): the direction of the air-relative velocity; the course when there is
+    /// no wind.
     pub chi: f64,
 }
 
@@ -70,12 +73,17 @@ impl KinematicAircraft {
         (x.airspeed * x.chi.cos() + wind.north, x.airspeed * x.chi.sin() + wind.east)
     }
 
-    /// Commanded course rate: first-order tracking plus feed-forward, bank-angle limited.
-    fn course_rate(&self, x: &KinematicState, cmd: &Commands, wind: &Wind) -> f64 {
-        let (vn, ve) = Self::ground_velocity(x, wind);
-        let groundspeed = vn.hypot(ve);
+    /// Heading rate: first-order tracking of the commanded air-relative heading plus its rate
+    /// feed-forward (along the orbit, and from this model's own airspeed rate), bank-angle limited.
+    fn heading_rate(&self, x: &KinematicState, cmd: &Commands) -> f64 {
         let limit = GRAVITY * self.max_roll.tan() / x.airspeed.max(1.0); // chi_dot = g tan(phi)/V
-        (self.b_course * wrap(cmd.course - x.chi) + cmd.curvature * groundspeed).clamp(-limit, limit)
+        let feed_forward = cmd.heading_per_airspeed * self.airspeed_rate(x, cmd);
+        (self.b_heading * wrap(cmd.heading - x.chi) + cmd.heading_rate + feed_forward).clamp(-limit, limit)
+    }
+
+    /// V' = b_Va (V_c - V).
+    fn airspeed_rate(&self, x: &KinematicState, cmd: &Commands) -> f64 {
+        self.b_airspeed * (cmd.airspeed - x.airspeed)
     }
 
     fn climb_rate(&self, x: &KinematicState, cmd: &Commands) -> f64 {
@@ -93,16 +101,17 @@ impl Aircraft for KinematicAircraft {
     fn derivative(&self, x: &KinematicState, cmd: &Commands, wind: &Wind, _noise: &GustNoise) -> KinematicState {
         let (vn, ve) = Self::ground_velocity(x, wind);
         KinematicState {
-            north: vn,                                               // n' = V cos chi + w_n
-            east: ve,                                                // e' = V sin chi + w_e
-            altitude: self.climb_rate(x, cmd) - wind.down,           // h' = -p_d'
-            airspeed: self.b_airspeed * (cmd.airspeed - x.airspeed), // V' = b_Va (V_c - V)
-            chi: self.course_rate(x, cmd, wind),
+            north: vn,                                     // n' = V cos chi + w_n
+            east: ve,                                      // e' = V sin chi + w_e
+            altitude: self.climb_rate(x, cmd) - wind.down, // h' = -p_d'
+            airspeed: self.airspeed_rate(x, cmd),          // V' = b_Va (V_c - V)
+            chi: self.heading_rate(x, cmd),
         }
     }
 
     fn kinematics(&self, x: &KinematicState, wind: &Wind) -> Kinematics {
         let (vn, ve) = Self::ground_velocity(x, wind);
+        let (an, ae) = (x.airspeed * x.chi.cos(), x.airspeed * x.chi.sin());
         Kinematics {
             north: x.north,
             east: x.east,
@@ -110,6 +119,9 @@ impl Aircraft for KinematicAircraft {
             course: ve.atan2(vn),
             airspeed: x.airspeed,
             groundspeed: vn.hypot(ve),
+            // From the components, as the course is: without wind both pairs are the same numbers.
+            air_heading: ae.atan2(an),
+            horizontal_airspeed: an.hypot(ae),
         }
     }
 
@@ -117,7 +129,7 @@ impl Aircraft for KinematicAircraft {
     /// heading is chi; the kinematic model has no actuators, so throttle, elevator and aileron are 0.
     fn report(&self, x: &KinematicState, cmd: &Commands, wind: &Wind) -> AircraftReport {
         let k = self.kinematics(x, wind);
-        let chi_dot = self.course_rate(x, cmd, wind);
+        let chi_dot = self.heading_rate(x, cmd);
         let climb = self.climb_rate(x, cmd);
         AircraftReport {
             motion: k,
@@ -136,7 +148,7 @@ mod tests {
     use super::*;
     use crate::model::integrator::rk4_step;
 
-    /// Steady orbit of one aircraft under the vector field: with the curvature feed-forward the
+    /// Steady orbit of one aircraft under the vector field: with the turn-rate feed-forward the
     /// equilibrium radius is exactly rho (V/d - V/rho = b_chi atan(k (d - rho)/rho) has d = rho).
     #[test]
     fn steady_orbit_radius_is_rho() {
@@ -157,7 +169,9 @@ mod tests {
                 phi + std::f64::consts::FRAC_PI_2 + (k_orbit * (d - rho) / rho).atan(),
                 s.chi,
             );
-            Commands { airspeed: v, course: chi_c, altitude: 100.0, curvature: 1.0 / rho }
+            // Still air: heading = course, both rates lambda V / rho.
+            let rate = s.airspeed / rho;
+            Commands { heading_rate: rate, course_rate: rate, ..Commands::level(v, chi_c, 100.0) }
         };
         for step in 0..60_000 {
             x = rk4_step(&x, 0.01, |s| ac.derivative(s, &commands(s), &wind, &GustNoise::ZERO));

@@ -9,18 +9,44 @@ use super::params::InitialCondition;
 use serde::{Serialize, de::DeserializeOwned};
 use std::fmt::Debug;
 
-/// What the guidance asks of one aircraft.
+/// What the guidance asks of one aircraft (guidance.rs; docs/guidance.md). Each model tracks the
+/// direction it can fly: the kinematic model the air-relative heading, the 6-DOF autopilot the
+/// ground course; both come with the rate feed-forward that makes the orbit an exact steady state.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Commands {
     /// Commanded airspeed V_c (m/s), from the phase layer.
     pub airspeed: f64,
-    /// Commanded course chi_c (rad), unwrapped to within pi of the current course.
+    /// Commanded course over ground chi_c (rad), unwrapped to within pi of the current course.
     pub course: f64,
+    /// Commanded air-relative heading psi_c (rad): the direction of the horizontal air-relative
+    /// velocity, unwrapped to within pi of the current one (`Kinematics::air_heading`).
+    pub heading: f64,
     /// Commanded altitude h_c (m).
     pub altitude: f64,
-    /// Signed curvature of the desired orbit, lambda / rho (1/m): turn-rate feed-forward
-    /// `chi_dot_ff = curvature * groundspeed` (model.md section 4 allows it).
-    pub curvature: f64,
+    /// Feed-forward of the commanded course's rate, d chi_c / dt along the desired orbit (rad/s).
+    pub course_rate: f64,
+    /// Feed-forward of the commanded heading's rate, d psi_c / dt along the desired orbit (rad/s),
+    /// at constant airspeed.
+    pub heading_rate: f64,
+    /// d psi_c / dV (rad per m/s): how the commanded heading moves with the aircraft's airspeed in
+    /// a wind triangle (0 without target velocity and wind). A model that knows its airspeed rate
+    /// V' adds `heading_per_airspeed * V'` to `heading_rate` (the kinematic model does).
+    pub heading_per_airspeed: f64,
+}
+
+impl Commands {
+    /// Straight and level: course and heading `direction` (the same in still air), no turn.
+    pub fn level(airspeed: f64, direction: f64, altitude: f64) -> Self {
+        Commands {
+            airspeed,
+            course: direction,
+            heading: direction,
+            altitude,
+            course_rate: 0.0,
+            heading_rate: 0.0,
+            heading_per_airspeed: 0.0,
+        }
+    }
 }
 
 /// Steady wind in NED (m/s): the FMU inputs `wind_north`, `wind_east`, `wind_down`.
@@ -56,6 +82,13 @@ pub struct Kinematics {
     pub course: f64,
     pub airspeed: f64,
     pub groundspeed: f64,
+    /// Direction of the horizontal air-relative velocity (rad, in (-pi, pi]): the horizontal
+    /// ground velocity minus the steady wind (gusts excluded).
+    pub air_heading: f64,
+    /// Magnitude of that horizontal air-relative velocity (m/s): the speed V of the guidance's
+    /// wind triangle (docs/guidance.md). The kinematic model's `airspeed` (up to rounding); for the
+    /// 6-DOF it is V_a cos(gamma_a) without the gust (equal to V_a in level flight without gusts).
+    pub horizontal_airspeed: f64,
 }
 
 /// Everything an aircraft reports (the per-UAV FMU outputs that come from the airframe).

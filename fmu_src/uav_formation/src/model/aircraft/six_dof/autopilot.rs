@@ -1,11 +1,11 @@
 //! The successive-loop-closure autopilot (Beard & McLain ch. 6, figs. 6.5-6.14 structure) in
 //! continuous time: roll from aileron (PD with rate feedback), course from roll (PI plus the
-//! orbit's roll feed-forward), pitch from elevator (PD with rate feedback), altitude from pitch
-//! (PI), airspeed from throttle (PI). The loops act on deviations from the trim they were designed
-//! at (the linear models of section 5.4 are in deviation variables), so the trimmed aircraft is an
-//! exact equilibrium. Every integrator is a state (anti-windup: it stops integrating while its
-//! loop output is saturated and the error would drive it further, the continuous-time form of
-//! section 6.4's integrator anti-windup).
+//! roll feed-forward of the commanded course rate), pitch from elevator (PD with rate feedback),
+//! altitude from pitch (PI), airspeed from throttle (PI). The loops act on deviations from the
+//! trim they were designed at (the linear models of section 5.4 are in deviation variables), so
+//! the trimmed aircraft is an exact equilibrium. Every integrator is a state (anti-windup: it
+//! stops integrating while its loop output is saturated and the error would drive it further, the
+//! continuous-time form of section 6.4's integrator anti-windup).
 
 use super::air_data::AirData;
 use super::forces::Deflections;
@@ -79,9 +79,11 @@ impl Autopilot {
         let (g, d, t) = (&self.gains, &self.design, &self.trim);
         let (p, q) = (x.rates.x, x.rates.y);
 
-        // Course from roll (6.3.2) plus the coordinated-turn feed-forward of the orbit:
-        // chi_dot_ff = curvature V_g, phi_ff = atan(V_g chi_dot_ff / g) (eq. 9.14 inverted).
-        let chi_dot_ff = cmd.curvature * groundspeed;
+        // Course from roll (6.3.2) plus the coordinated-turn roll of the guidance's course-rate
+        // feed-forward: phi_ff = atan(V_g chi_dot_ff / g) (eq. 9.14 inverted with its crab factor
+        // cos(chi - psi) taken as 1: >= 0.97 in a 3 m/s wind at 12 m/s, and including it did not
+        // reduce the measured radius error, docs/guidance.md; the course integrator takes the rest).
+        let chi_dot_ff = cmd.course_rate;
         let roll_ff = (groundspeed * chi_dot_ff / GRAVITY).atan();
         // Directional augmentation (augmentation.rs): sideslip and yaw-rate feedback to the roll command.
         let roll_augmentation = g.k_sideslip * air.beta + g.k_yaw_rate * x.rates.z;

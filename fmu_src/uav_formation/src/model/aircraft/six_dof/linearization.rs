@@ -49,7 +49,7 @@ pub fn closed_loop_jacobian(ac: &SixDofAircraft) -> SMatrix<f64, 13, 13> {
     let va = ac.autopilot.trim.airspeed;
     let init = InitialCondition { north: 0.0, east: 0.0, altitude: 100.0, course: 0.0 };
     let x0 = ac.initial_state(&init, va, &wind);
-    let cmd = Commands { airspeed: va, course: 0.0, altitude: 100.0, curvature: 0.0 };
+    let cmd = Commands::level(va, 0.0, 100.0);
     let f = |v: &Perturbation| pack(&ac.derivative(&unpack(&x0, v), &cmd, &wind, &GustNoise::ZERO));
     let z0 = pack(&x0);
     let mut jac = SMatrix::<f64, 13, 13>::zeros();

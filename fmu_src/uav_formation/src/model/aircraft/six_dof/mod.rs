@@ -111,6 +111,13 @@ impl SixDofAircraft {
         AirData::new(&x.body, &wind_vector(wind), &self.gust_velocity(x))
     }
 
+    /// Horizontal air-relative velocity (north, east) in the steady wind: the guidance's wind
+    /// triangle. The gust is left out, so that it does not enter the commands directly.
+    fn horizontal_air_velocity(x: &SixDofState, wind: &Wind) -> (f64, f64) {
+        let v = x.body.ned_velocity();
+        (v.x - wind.north, v.y - wind.east)
+    }
+
     /// The autopilot's outputs at state `x`.
     pub fn autopilot_output(&self, x: &SixDofState, cmd: &Commands, wind: &Wind) -> AutopilotOutput {
         let air = self.air_data(x, wind);
@@ -160,6 +167,7 @@ impl Aircraft for SixDofAircraft {
 
     fn kinematics(&self, x: &SixDofState, wind: &Wind) -> Kinematics {
         let (course, groundspeed) = x.body.course_and_groundspeed();
+        let (an, ae) = Self::horizontal_air_velocity(x, wind);
         Kinematics {
             north: x.body.position.x,
             east: x.body.position.y,
@@ -167,6 +175,8 @@ impl Aircraft for SixDofAircraft {
             course,
             airspeed: self.air_data(x, wind).airspeed,
             groundspeed,
+            air_heading: ae.atan2(an),
+            horizontal_airspeed: an.hypot(ae),
         }
     }
 
