@@ -57,6 +57,23 @@ fn log_events(log: &mut dyn EventLog, events: &[FormationEvent]) {
     }
 }
 
+/// Warns once per UAV when it first cannot orbit the target (the target, relative to the wind,
+/// is too fast for its airspeed); `before` are the flags at the start of the call.
+fn warn_unorbitable(log: &mut dyn EventLog, sim: &Simulation, before: &[Option<f64>]) {
+    for (uav, (now, then)) in sim.unorbitable().iter().zip(before).enumerate() {
+        if let (Some(t), None) = (now, then) {
+            log.log(
+                LogKind::Warning,
+                format_args!(
+                    "t = {}: UAV {} cannot orbit the target: the target's velocity relative to the wind is above 0.99 of its airspeed, so it trails the target until it can (docs/guidance.md)",
+                    sim.start_time() + t,
+                    uav + 1
+                ),
+            );
+        }
+    }
+}
+
 /// The first output that is NaN or infinite, by name.
 fn first_non_finite(o: &FormationOutputs) -> Option<String> {
     if !o.objective.is_finite() {
@@ -132,6 +149,7 @@ impl Model for UavFormation {
         let mut events = Vec::new();
         run.apply_failures(settings, &mut events);
         log_events(log, &events);
+        warn_unorbitable(log, &run.sim, &vec![None; settings.failed.len()]);
         Ok(run)
     }
 
@@ -157,9 +175,11 @@ impl Model for UavFormation {
             }));
         }
         let mut events = Vec::new();
+        let unorbitable = self.sim.unorbitable().to_vec();
         self.apply_failures(settings, &mut events);
         events.extend(self.sim.advance(elapsed_end, settings.environment));
         log_events(log, &events);
+        warn_unorbitable(log, &self.sim, &unorbitable);
         match first_non_finite(self.sim.outputs()) {
             Some(what) => {
                 Err(StepError::Failed(FormationError::Diverged { time: self.sim.start_time() + elapsed_end, what }))

@@ -1,11 +1,11 @@
 //! The formation: N aircraft, their phase coordination, the loss events and the adaptation law,
 //! advanced by fixed-step RK4 that lands exactly on every event (model.md sections 1-5).
 
-use super::aircraft::{Aircraft, Commands, GustNoise, Kinematics};
+use super::aircraft::{Aircraft, GustNoise, Kinematics};
 use super::environment::Environment;
 use super::error::FormationError;
-use super::guidance::orbit_commands;
-use super::integrator::{StateVector, rk4_step};
+use super::guidance::{OrbitCommand, orbit_commands};
+use super::integrator::{StateVector, rk4_step_at};
 use super::outputs::{FormationOutputs, UavOutputs};
 use super::params::{AdaptationMode, FormationParams, Topology};
 use super::phase::{Coordination, DesiredCopies, adaptation_rate, coordinate, orbit_angle};
@@ -70,6 +70,12 @@ pub struct Formation<A: Aircraft> {
     /// A loss has been detected (re-linking happened): switches on `after_loss` adaptation.
     loss_detected: bool,
     environment: Environment,
+    /// Start of the current (or last) communication step: the time at which the environment's
+    /// target position holds; within the step it is extrapolated with the target velocity.
+    step_start: f64,
+    /// Per UAV, the first communication point at which its target could not be orbited
+    /// (`guidance::ORBITABLE_FRACTION`): the FMU warns once when an entry becomes `Some`.
+    unorbitable: Vec<Option<f64>>,
     outputs: FormationOutputs,
     /// White-noise generator of the gust filters, seeded from `gust_seed`; its state is part of
     /// the formation's (clone = FMU snapshot, serialisation), so a restored run draws the same
@@ -112,6 +118,8 @@ impl<A: Aircraft> Formation<A> {
             scheduled_loss_done: false,
             loss_detected: false,
             environment,
+            step_start: 0.0,
+            unorbitable: vec![None; n],
             outputs: FormationOutputs::default(),
             gust_rng,
         };
@@ -140,6 +148,14 @@ impl<A: Aircraft> Formation<A> {
     pub fn state(&self) -> &FormationState<A::State> {
         &self.state
     }
+    /// Per UAV (0-based), the first communication point at which |v_t - wind| exceeded
+    /// `guidance::ORBITABLE_FRACTION` of its horizontal airspeed, so that the guidance could not
+    /// orbit the target and saturated (docs/guidance.md section 5); `None` while it never did.
+    /// Part of the state (snapshots restore it), so a caller that warns when an entry turns from
+    /// `None` to `Some` across `advance` warns once per run and UAV.
+    pub fn unorbitable(&self) -> &[Option<f64>] {
+        &self.unorbitable
+    }
 
     /// The consistency of a restored formation with `params`: the same parameters, every
     /// vector N long, neighbour indices in range, times finite.
@@ -155,6 +171,7 @@ impl<A: Aircraft> Formation<A> {
             ("UAV status", self.status.len()),
             ("neighbours", self.neighbours.len()),
             ("outputs", self.outputs.uavs.len()),
+            ("unorbitable flags", self.unorbitable.len()),
         ];
         if let Some((what, len)) = lengths.into_iter().find(|(_, len)| *len != n) {
             return Err(FormationError::Shape { what, len, expected: n });
@@ -162,7 +179,7 @@ impl<A: Aircraft> Formation<A> {
         if self.neighbours.iter().flat_map(|nb| [nb.succ, nb.pred]).flatten().any(|j| j >= n) {
             return inconsistent("a neighbour index is out of range".into());
         }
-        if !(self.time.is_finite() && self.time >= 0.0 && self.start_time.is_finite()) {
+        if !(self.time.is_finite() && self.time >= 0.0 && self.start_time.is_finite() && self.step_start <= self.time) {
             return inconsistent(format!("time {} (start {}) must be finite and >= 0", self.time, self.start_time));
         }
         Ok(())
@@ -199,9 +216,11 @@ impl<A: Aircraft> Formation<A> {
     }
 
     /// Integrates to elapsed time `t_end` under `environment`, landing exactly on every loss and
-    /// re-linking time in between; returns what happened.
+    /// re-linking time in between; returns what happened. The current time is the step's start:
+    /// the target is `environment.target()` there and moves on with `environment.target_velocity()`.
     pub fn advance(&mut self, t_end: f64, environment: Environment) -> Vec<FormationEvent> {
         self.environment = environment;
+        self.step_start = self.time;
         let mut events = Vec::new();
         let h = self.params.step_size;
         while self.time < t_end {
@@ -213,7 +232,7 @@ impl<A: Aircraft> Formation<A> {
             }
             if dt > 0.0 {
                 let noise = self.draw_gust_noise(dt);
-                let state = rk4_step(&self.state, dt, |x| self.derivative(x, &noise));
+                let state = rk4_step_at(self.time, &self.state, dt, |t, x| self.derivative(t, x, &noise));
                 self.state = state;
             }
             self.time = if self.time + dt >= stop { stop } else { self.time + dt };
@@ -294,11 +313,12 @@ impl<A: Aircraft> Formation<A> {
         }
     }
 
-    /// Orbit angle and distance of every aircraft (lost ones frozen where they were lost).
-    fn orbit_angles(&self, x: &FormationState<A::State>) -> (Vec<Kinematics>, Vec<(f64, f64)>) {
+    /// Orbit angle and distance of every aircraft (lost ones frozen where they were lost) at time
+    /// `t`, around the target extrapolated from the step's start to `t`.
+    fn orbit_angles(&self, t: f64, x: &FormationState<A::State>) -> (Vec<Kinematics>, Vec<(f64, f64)>) {
         let wind = &self.environment.wind;
         let kin: Vec<Kinematics> = x.aircraft.iter().map(|s| self.aircraft.kinematics(s, wind)).collect();
-        let target = self.environment.target();
+        let target = self.environment.target_at(t - self.step_start);
         let angles = kin.iter().map(|k| orbit_angle(k.north, k.east, target)).collect();
         (kin, angles)
     }
@@ -308,14 +328,15 @@ impl<A: Aircraft> Formation<A> {
         coordinate(&self.params, angles[i].0, nb.succ.map(|j| angles[j].0), nb.pred.map(|j| angles[j].0), copies)
     }
 
-    fn commands(&self, kin: &Kinematics, angle: (f64, f64), c: &Coordination) -> Commands {
-        orbit_commands(&self.params, angle.0, angle.1, kin.course, c.speed_cmd)
+    fn commands(&self, kin: &Kinematics, angle: (f64, f64), c: &Coordination) -> OrbitCommand {
+        let env = &self.environment;
+        orbit_commands(&self.params, angle.0, angle.1, kin, c.speed_cmd, env.target_velocity(), &env.wind)
     }
 
-    /// Right-hand side of the whole formation under the step's gust noise (`noise[i]` for UAV i;
-    /// empty = none); lost UAVs (gust filters included) and their copies are frozen.
-    fn derivative(&self, x: &FormationState<A::State>, noise: &[GustNoise]) -> FormationState<A::State> {
-        let (kin, angles) = self.orbit_angles(x);
+    /// Right-hand side of the whole formation at time `t` under the step's gust noise (`noise[i]`
+    /// for UAV i; empty = none); lost UAVs (gust filters included) and their copies are frozen.
+    fn derivative(&self, t: f64, x: &FormationState<A::State>, noise: &[GustNoise]) -> FormationState<A::State> {
+        let (kin, angles) = self.orbit_angles(t, x);
         let adapt = self.adaptation_on();
         let wind = &self.environment.wind;
         let mut aircraft = Vec::with_capacity(x.aircraft.len());
@@ -329,7 +350,8 @@ impl<A: Aircraft> Formation<A> {
             }
             let c = self.coordination(i, &angles, d);
             let n = noise.get(i).unwrap_or(&GustNoise::ZERO);
-            aircraft.push(self.aircraft.derivative(s, &self.commands(&kin[i], angles[i], &c), wind, n));
+            let cmd = self.commands(&kin[i], angles[i], &c).commands;
+            aircraft.push(self.aircraft.derivative(s, &cmd, wind, n));
             copies.push(if adapt {
                 DesiredCopies {
                     next: c.error_next.map_or(0.0, |e| adaptation_rate(&self.params, e)),
@@ -342,8 +364,10 @@ impl<A: Aircraft> Formation<A> {
         FormationState { aircraft, copies }
     }
 
+    /// The outputs at the current time, and the unorbitable flags (checked at every
+    /// communication point, loss instants and re-tunings included).
     fn update_outputs(&mut self) {
-        let (kin, angles) = self.orbit_angles(&self.state);
+        let (kin, angles) = self.orbit_angles(self.time, &self.state);
         let wind = self.environment.wind;
         let mut objective = 0.0;
         for i in 0..self.status.len() {
@@ -353,7 +377,10 @@ impl<A: Aircraft> Formation<A> {
             }
             let d = self.state.copies[i];
             let c = self.coordination(i, &angles, &d);
-            let cmd = self.commands(&kin[i], angles[i], &c);
+            let OrbitCommand { commands: cmd, unorbitable } = self.commands(&kin[i], angles[i], &c);
+            if unorbitable && self.unorbitable[i].is_none() {
+                self.unorbitable[i] = Some(self.time);
+            }
             let (en, ep) = (c.error_next.unwrap_or(0.0), c.error_prev.unwrap_or(0.0));
             objective += 0.25 * (en * en + ep * ep);
             *self.outputs_slot(i) = UavOutputs {
