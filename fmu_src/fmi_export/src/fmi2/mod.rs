@@ -11,6 +11,8 @@ pub mod registry;
 pub mod snapshot;
 pub mod state_machine;
 pub mod status;
+#[cfg(test)]
+mod tests;
 
 pub use calls::Call;
 pub use instance::Instance;

@@ -1,0 +1,528 @@
+//! The layer exercised through its C surface with a small model of its own (first-order decay,
+//! x' = -k (x - u), solved exactly), the way a hostile importer would call it: stale and made-up
+//! handles, double frees, re-entrant calls, panics and failures inside the model, corrupted
+//! serialized states, epoch start times, capability refusals and the logging categories.
+
+use crate::fmi2::registry;
+use crate::variables::units::{ONE, SECOND};
+use crate::variables::{Access, Choices, Rule, Table, VarSpec, Variability};
+use crate::{DefaultExperiment, EventLog, LogKind, Model, ModelInfo, StepError};
+use fmi_sys::fmi2::*;
+use serde::{Deserialize, Serialize};
+use std::ffi::{CString, c_void};
+use std::ptr::{null, null_mut};
+use std::sync::Mutex;
+
+/// What a step of the test model does besides decaying.
+const BEHAVIOUR: Choices =
+    Choices { type_name: "Behaviour", items: &[(0, "decay"), (1, "panic"), (2, "fail"), (3, "warn"), (4, "refuse")] };
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+struct Settings {
+    k: f64,
+    x0: f64,
+    u: f64,
+    behaviour: i32,
+    gains: Vec<f64>,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct Decay {
+    x: f64,
+    elapsed: f64,
+}
+
+#[derive(Debug, thiserror::Error)]
+enum DecayError {
+    #[error("k = {0} must not exceed 100 x0 = {1}")]
+    Gain(f64, f64),
+    #[error("the model failed on purpose")]
+    Failed,
+    #[error("the step was refused on purpose")]
+    Refused,
+    #[error("gains has {0} elements, not 2")]
+    Shape(usize),
+}
+
+/// The unit of k.
+const PER_SECOND: crate::variables::Unit = crate::variables::Unit { name: "1/s", base: &[("s", -1)], display: None };
+
+type Var = VarSpec<Decay>;
+type Acc = Access<Decay>;
+
+impl Model for Decay {
+    type Settings = Settings;
+    type Structure = usize;
+    type Error = DecayError;
+
+    const INFO: ModelInfo = ModelInfo {
+        name: "Decay",
+        package: "fmi_export",
+        description: "x' = -k (x - u)",
+        author: "tests",
+        license: "MIT",
+        copyright: "none",
+        default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 10.0, step_size: 0.1 },
+        documentation: "",
+    };
+
+    fn structure() -> usize {
+        2
+    }
+
+    fn variables(n: usize) -> Vec<Var> {
+        vec![
+            Var::parameter("k", Variability::Tunable, Acc::real(|s, _| s.k, |s, _, x| s.k = x))
+                .unit(&PER_SECOND)
+                .rule(Rule::Positive),
+            Var::parameter("x0", Variability::Fixed, Acc::real(|s, _| s.x0, |s, _, x| s.x0 = x)).unit(&ONE),
+            Var::input("u", Acc::real(|s, _| s.u, |s, _, x| s.u = x)).unit(&ONE),
+            Var::parameter("behaviour", Variability::Tunable, Acc::integer(|s, _| s.behaviour, |s, _, x| s.behaviour = x))
+                .rule(Rule::Choice(&BEHAVIOUR)),
+            Var::parameter(
+                "gain[{i}]",
+                Variability::Fixed,
+                Acc::real(|s, i| s.gains.get(i).copied().unwrap_or(0.0), |s, i, x| s.gains[i] = x),
+            )
+            .unit(&ONE)
+            .per(n),
+            Var::output("x", Acc::real_output(|m, _| m.x)).unit(&ONE),
+            Var::output("elapsed", Acc::real_output(|m, _| m.elapsed)).unit(&SECOND),
+        ]
+    }
+
+    fn default_settings(n: usize) -> Settings {
+        Settings { k: 1.0, x0: 1.0, u: 0.0, behaviour: 0, gains: vec![1.0; n] }
+    }
+
+    fn check_settings(s: &Settings) -> Result<(), DecayError> {
+        if s.k > 100.0 * s.x0.abs() { Err(DecayError::Gain(s.k, s.x0)) } else { Ok(()) }
+    }
+
+    fn check_shape(s: &Settings, n: usize) -> Result<(), DecayError> {
+        if s.gains.len() == n { Ok(()) } else { Err(DecayError::Shape(s.gains.len())) }
+    }
+
+    fn instantiate(s: &Settings, _start: f64, _log: &mut dyn EventLog) -> Result<Self, DecayError> {
+        Ok(Decay { x: s.x0, elapsed: 0.0 })
+    }
+
+    fn retune(&mut self, _: &Settings) {}
+
+    fn step(&mut self, s: &Settings, end: f64, log: &mut dyn EventLog) -> Result<(), StepError<DecayError>> {
+        match s.behaviour {
+            1 => panic!("the model panicked on purpose"),
+            2 => return Err(StepError::Failed(DecayError::Failed)),
+            3 => log.log(LogKind::Warning, format_args!("a warning on purpose")),
+            4 => return Err(StepError::Refused(DecayError::Refused)),
+            _ => {}
+        }
+        let h = end - self.elapsed;
+        self.x = s.u + (self.x - s.u) * (-s.k * h).exp();
+        self.elapsed = end;
+        log.log(LogKind::Event, format_args!("stepped to {end}"));
+        Ok(())
+    }
+
+    fn check_state(&self, _: &Settings) -> Result<(), DecayError> {
+        crate::finite::check_finite(self).map_err(|_| DecayError::Failed)
+    }
+}
+
+crate::export_fmi2!(Decay);
+use __fmi2_exports::*;
+
+// ----- an importer ----------------------------------------------------------------------------
+
+/// Messages as (instance name, level, text), through fmi-sys's C logger and the `log` crate.
+static LOG: Mutex<Vec<(String, log::Level, String)>> = Mutex::new(Vec::new());
+
+/// An instance the logger calls back into once (an importer re-entering the FMU from its logger).
+static REENTER: Mutex<Option<usize>> = Mutex::new(None);
+static REENTERED: Mutex<Vec<fmi2Status>> = Mutex::new(Vec::new());
+
+struct Capture;
+impl log::Log for Capture {
+    fn enabled(&self, _: &log::Metadata) -> bool {
+        true
+    }
+    fn log(&self, r: &log::Record) {
+        if let Ok(mut v) = LOG.lock() {
+            v.push((r.target().to_string(), r.level(), r.args().to_string()));
+        }
+        let target = REENTER.lock().ok().and_then(|mut t| t.take());
+        if let Some(c) = target {
+            let mut x = 0.0;
+            let status = unsafe { fmi2GetReal(std::ptr::without_provenance_mut(c), &5, 1, &mut x) };
+            if let Ok(mut v) = REENTERED.lock() {
+                v.push(status);
+            }
+        }
+    }
+    fn flush(&self) {}
+}
+static CAPTURE: Capture = Capture;
+
+fn messages(instance: &str) -> Vec<(log::Level, String)> {
+    LOG.lock().map(|v| v.iter().filter(|(n, ..)| n == instance).map(|(_, l, m)| (*l, m.clone())).collect()).unwrap_or_default()
+}
+
+fn last(instance: &str) -> String {
+    messages(instance).last().map(|(_, m)| m.clone()).unwrap_or_default()
+}
+
+const OK: fmi2Status = fmi2Status_fmi2OK;
+const WARNING: fmi2Status = fmi2Status_fmi2Warning;
+const ERROR: fmi2Status = fmi2Status_fmi2Error;
+
+struct Fmu {
+    c: fmi2Component,
+    name: String,
+    _callbacks: Box<fmi2CallbackFunctions>,
+}
+
+impl Fmu {
+    fn new(name: &str) -> Fmu {
+        let _ = log::set_logger(&CAPTURE).map(|()| log::set_max_level(log::LevelFilter::Trace));
+        let callbacks = Box::new(fmi2CallbackFunctions {
+            logger: Some(fmi_sys::fmi2::logger::callback_logger_handler),
+            allocateMemory: None,
+            freeMemory: None,
+            stepFinished: None,
+            componentEnvironment: null_mut(),
+        });
+        let (n, g) = (CString::new(name).unwrap(), CString::new(crate::fmi2::guid_of::<Decay>(2)).unwrap());
+        let c = unsafe { fmi2Instantiate(n.as_ptr(), fmi2Type_fmi2CoSimulation, g.as_ptr(), null(), &*callbacks, 0, 0) };
+        assert!(!c.is_null(), "instantiate {name}: {:?}", messages(name));
+        Fmu { c, name: name.into(), _callbacks: callbacks }
+    }
+    fn vr(name: &str) -> u32 {
+        Table::<Decay>::of(2).find(name).expect(name).vr
+    }
+    fn real(&self, name: &str) -> f64 {
+        let mut x = f64::NAN;
+        assert_eq!(unsafe { fmi2GetReal(self.c, &Self::vr(name), 1, &mut x) }, OK, "get {name}: {}", last(&self.name));
+        x
+    }
+    fn set_real(&self, name: &str, x: f64) -> fmi2Status {
+        unsafe { fmi2SetReal(self.c, &Self::vr(name), 1, &x) }
+    }
+    fn set_int(&self, name: &str, x: i32) -> fmi2Status {
+        unsafe { fmi2SetInteger(self.c, &Self::vr(name), 1, &x) }
+    }
+    fn init(&self, start: f64) {
+        unsafe {
+            assert_eq!(fmi2SetupExperiment(self.c, 0, 0.0, start, 0, 0.0), OK);
+            assert_eq!(fmi2EnterInitializationMode(self.c), OK);
+            assert_eq!(fmi2ExitInitializationMode(self.c), OK);
+        }
+    }
+    fn step(&self, t: f64, h: f64) -> fmi2Status {
+        unsafe { fmi2DoStep(self.c, t, h, 1) }
+    }
+    fn last(&self) -> String {
+        last(&self.name)
+    }
+    fn serialize(&self) -> Vec<u8> {
+        let mut state: fmi2FMUstate = null_mut();
+        assert_eq!(unsafe { fmi2GetFMUstate(self.c, &mut state) }, OK);
+        let mut size = 0;
+        assert_eq!(unsafe { fmi2SerializedFMUstateSize(self.c, state, &mut size) }, OK);
+        let mut bytes = vec![0 as fmi2Byte; size];
+        assert_eq!(unsafe { fmi2SerializeFMUstate(self.c, state, bytes.as_mut_ptr(), size) }, OK);
+        assert_eq!(unsafe { fmi2FreeFMUstate(self.c, &mut state) }, OK);
+        bytes.iter().map(|&b| b as u8).collect()
+    }
+    fn deserialize(&self, bytes: &[u8]) -> (fmi2Status, fmi2FMUstate) {
+        let mut state: fmi2FMUstate = null_mut();
+        let status = unsafe { fmi2DeSerializeFMUstate(self.c, bytes.as_ptr().cast(), bytes.len(), &mut state) };
+        (status, state)
+    }
+}
+
+impl Drop for Fmu {
+    fn drop(&mut self) {
+        unsafe { fmi2FreeInstance(self.c) };
+    }
+}
+
+// ----- handles ---------------------------------------------------------------------------------
+
+#[test]
+fn handles_are_looked_up_never_dereferenced() {
+    let f = Fmu::new("handles");
+    let live = registry::live_count();
+    let made_up = [null_mut(), std::ptr::without_provenance_mut::<c_void>(1), std::ptr::without_provenance_mut(0xdead_beef)];
+    for c in made_up {
+        assert_eq!(unsafe { fmi2DoStep(c, 0.0, 0.1, 0) }, ERROR);
+        assert_eq!(unsafe { fmi2Reset(c) }, ERROR);
+        unsafe { fmi2FreeInstance(c) }; // a no-op, not a crash
+    }
+    assert_eq!(registry::live_count(), live, "nothing was freed by made-up handles");
+    // Freed twice: the second call is a no-op; the stale handle is refused from then on.
+    let g = Fmu::new("freed");
+    let stale = g.c;
+    unsafe { fmi2FreeInstance(stale) };
+    unsafe { fmi2FreeInstance(stale) };
+    assert_eq!(unsafe { fmi2EnterInitializationMode(stale) }, ERROR);
+    assert_eq!(registry::live_count(), live);
+    std::mem::forget(g); // already freed
+    // The live instance is untouched by all of it.
+    f.init(0.0);
+    assert_eq!(f.step(0.0, 0.1), OK);
+}
+
+#[test]
+fn a_call_from_the_importers_logger_is_refused_not_raced() {
+    let f = Fmu::new("reentrant");
+    f.init(0.0);
+    *REENTER.lock().unwrap() = Some(f.c.addr());
+    // The logger is called while fmi2SetReal holds the instance (its rule error is logged).
+    assert_eq!(f.set_real("k", -1.0), ERROR);
+    assert_eq!(*REENTERED.lock().unwrap(), vec![ERROR], "the re-entrant fmi2GetReal was refused");
+    assert!(messages("reentrant").iter().any(|(_, m)| m.contains("another call on this instance has not returned")));
+    assert_eq!(f.real("k"), 1.0, "and the instance works afterwards");
+}
+
+// ----- errors inside the model -------------------------------------------------------------------
+
+#[test]
+fn a_panic_in_the_model_is_caught_and_ends_in_the_error_state() {
+    let f = Fmu::new("panics");
+    f.init(0.0);
+    assert_eq!(f.set_int("behaviour", 1), OK);
+    assert_eq!(f.step(0.0, 0.1), ERROR);
+    assert!(f.last().contains("fmi2DoStep: internal error (the model panicked on purpose)"), "{}", f.last());
+    assert_eq!(f.step(0.0, 0.1), ERROR, "no step in the error state");
+    assert!(f.last().contains("fmi2DoStep is not allowed in state Error"));
+    assert_eq!(f.real("x"), 1.0, "getters still work for diagnostics");
+    assert_eq!(unsafe { fmi2Reset(f.c) }, OK, "fmi2Reset leaves the error state");
+    f.init(0.0);
+    assert_eq!(f.step(0.0, 0.1), OK);
+}
+
+#[test]
+fn a_failure_ends_in_the_error_state_a_refusal_does_not() {
+    let f = Fmu::new("failures");
+    f.init(0.0);
+    assert_eq!(f.set_int("behaviour", 4), OK);
+    assert_eq!(f.step(0.0, 0.1), ERROR);
+    assert!(f.last().contains("fmi2DoStep: the step was refused on purpose"), "{}", f.last());
+    assert_eq!(f.real("elapsed"), 0.0, "a refused step changes nothing");
+    assert_eq!(f.set_int("behaviour", 0), OK, "still in StepComplete");
+    assert_eq!(f.step(0.0, 0.1), OK);
+    assert_eq!(f.set_int("behaviour", 2), OK);
+    assert_eq!(f.step(0.1, 0.1), ERROR);
+    assert_eq!(f.set_int("behaviour", 0), ERROR, "setters are not allowed in the error state");
+}
+
+#[test]
+fn a_model_warning_returns_fmi2_warning() {
+    let f = Fmu::new("warns");
+    f.init(0.0);
+    assert_eq!(f.set_int("behaviour", 3), OK);
+    assert_eq!(f.step(0.0, 0.1), WARNING, "with logging off the status still says so");
+    assert!(!messages("warns").iter().any(|(_, m)| m == "a warning on purpose"), "logStatusWarning is off");
+    let warnings = CString::new("logStatusWarning").unwrap();
+    assert_eq!(unsafe { fmi2SetDebugLogging(f.c, 1, 1, &warnings.as_ptr()) }, OK);
+    assert_eq!(f.step(0.1, 0.1), WARNING);
+    assert!(messages("warns").iter().any(|(l, m)| *l == log::Level::Warn && m == "a warning on purpose"));
+    assert_eq!(f.set_int("behaviour", 0), OK);
+    assert_eq!(f.step(0.2, 0.1), OK, "the next call is OK again");
+}
+
+// ----- values and rules --------------------------------------------------------------------------
+
+#[test]
+fn sets_are_all_or_nothing_and_tunable_changes_pass_the_cross_rules() {
+    let f = Fmu::new("rules");
+    let vrs = [Fmu::vr("k"), Fmu::vr("x0")];
+    assert_eq!(unsafe { fmi2SetReal(f.c, vrs.as_ptr(), 2, [5.0, f64::NAN].as_ptr()) }, ERROR);
+    assert!(f.last().contains("x0 = NaN rejected (rule: x0 must be finite); the previous value is kept"), "{}", f.last());
+    assert!(!f.last().contains("fmi2SetReal: fmi2SetReal"), "the function is named once: {}", f.last());
+    assert_eq!(f.set_int("behaviour", 9), ERROR);
+    assert!(f.last().contains("behaviour is one of 0 = decay, 1 = panic"), "{}", f.last());
+    f.init(0.0);
+    assert_eq!(f.real("k"), 1.0, "nothing of the refused call was applied");
+    assert_eq!(f.set_real("x0", 2.0), ERROR);
+    assert!(f.last().contains("x0 is a fixed parameter"));
+    assert_eq!(f.set_real("k", 500.0), ERROR, "k > 100 x0 breaks the cross rule");
+    assert!(f.last().contains("rejected, nothing changed: k = 500 must not exceed 100 x0 = 1"), "{}", f.last());
+    assert_eq!(f.real("k"), 1.0);
+    assert_eq!(f.set_real("k", 2.0), OK);
+    assert_eq!(f.step(0.0, 0.5), OK);
+    assert!((f.real("x") - (-1.0f64).exp()).abs() < 1e-15, "the new k acts: x = exp(-2 * 0.5)");
+    let mut s: fmi2String = null();
+    assert_eq!(unsafe { fmi2GetString(f.c, &0, 1, &mut s) }, ERROR);
+    assert!(f.last().contains("value reference 0 (k) is a Real, not a String (this FMU has no String variables)"));
+}
+
+#[test]
+fn capabilities_that_are_off_are_refused_by_their_flag() {
+    let f = Fmu::new("capabilities");
+    f.init(0.0);
+    unsafe {
+        assert_eq!(fmi2GetDirectionalDerivative(f.c, null(), 0, null(), 0, null(), null_mut()), ERROR);
+        assert!(f.last().contains("providesDirectionalDerivative = false"));
+        assert_eq!(fmi2SetRealInputDerivatives(f.c, null(), 0, null(), null()), ERROR);
+        assert!(f.last().contains("canInterpolateInputs = false"));
+        assert_eq!(fmi2GetRealOutputDerivatives(f.c, null(), 0, null(), null_mut()), ERROR);
+        assert!(f.last().contains("maxOutputDerivativeOrder = 0"));
+        assert_eq!(fmi2CancelStep(f.c), ERROR, "never in StepInProgress");
+        assert_eq!(fmi2GetDerivatives(f.c, null_mut(), 0), ERROR);
+        assert!(f.last().contains("Co-Simulation only"));
+    }
+}
+
+#[test]
+fn log_categories_switch_calls_events_and_errors() {
+    let f = Fmu::new("categories");
+    let calls = CString::new("logCalls").unwrap();
+    assert_eq!(unsafe { fmi2SetDebugLogging(f.c, 1, 1, &calls.as_ptr()) }, OK);
+    f.init(0.0);
+    assert_eq!(f.step(0.0, 0.25), OK);
+    let log = messages("categories");
+    assert!(
+        log.iter().any(|(_, m)| m.starts_with("fmi2DoStep(currentCommunicationPoint = 0.0, communicationStepSize = 0.25")),
+        "logCalls names the call and its arguments: {log:?}"
+    );
+    assert!(!log.iter().any(|(_, m)| m.starts_with("stepped to")), "logEvents is still off");
+    let events = CString::new("logEvents").unwrap();
+    assert_eq!(unsafe { fmi2SetDebugLogging(f.c, 1, 1, &events.as_ptr()) }, OK);
+    assert_eq!(f.step(0.25, 0.25), OK);
+    assert!(messages("categories").iter().any(|(_, m)| m == "stepped to 0.5"));
+    // Errors are logged with logging off, unless their category is switched off explicitly.
+    assert_eq!(unsafe { fmi2SetDebugLogging(f.c, 0, 0, null()) }, OK);
+    let before = messages("categories").len();
+    assert_eq!(f.set_real("k", -1.0), ERROR);
+    assert_eq!(messages("categories").len(), before + 1, "the error is logged");
+    let errors = CString::new("logStatusError").unwrap();
+    assert_eq!(unsafe { fmi2SetDebugLogging(f.c, 0, 1, &errors.as_ptr()) }, OK);
+    assert_eq!(f.set_real("k", -1.0), ERROR);
+    assert_eq!(messages("categories").len(), before + 1, "switched off: not logged");
+    let unknown = CString::new("logEverything").unwrap();
+    assert_eq!(unsafe { fmi2SetDebugLogging(f.c, 1, 1, &unknown.as_ptr()) }, ERROR);
+}
+
+// ----- time ----------------------------------------------------------------------------------------
+
+/// The model sees elapsed time only: a run started at an epoch time does the same arithmetic as
+/// the same run started at 0, whatever the step.
+#[test]
+fn a_run_does_not_depend_on_where_its_clock_starts() {
+    for h in [0.1, 1.0, 2.0] {
+        let run = |start: f64| {
+            let f = Fmu::new(&format!("epoch-{start}-{h}"));
+            f.init(start);
+            let mut t = start;
+            for k in 1..=50 {
+                assert_eq!(f.step(t, h), OK, "{}", f.last());
+                t = start + f64::from(k) * h; // as an importer computes it, with its rounding
+            }
+            (f.real("x"), f.real("elapsed"))
+        };
+        assert_eq!(run(0.0), run(1.7e9), "h = {h}");
+    }
+}
+
+#[test]
+fn steps_must_be_contiguous_within_one_percent_of_the_step() {
+    let f = Fmu::new("contiguous");
+    f.init(1.7e9);
+    assert_eq!(f.step(1.7e9 + 0.0005, 0.1), OK, "0.5 % of a step off: the importer's rounding");
+    assert_eq!(f.step(1.7e9 + 0.3, 0.1), ERROR, "a skipped step is refused");
+    assert!(f.last().contains("differs from the FMU's time"), "{}", f.last());
+    assert_eq!(f.step(1.7e9 + 0.1, -0.1), ERROR);
+    assert_eq!(f.step(1.7e9 + 0.1, f64::INFINITY), ERROR);
+}
+
+// ----- FMU states ------------------------------------------------------------------------------------
+
+#[test]
+fn a_state_of_another_instance_or_a_freed_one_is_refused() {
+    let (f, g) = (Fmu::new("states-f"), Fmu::new("states-g"));
+    f.init(0.0);
+    g.init(0.0);
+    let (mut a, mut b): (fmi2FMUstate, fmi2FMUstate) = (null_mut(), null_mut());
+    assert_eq!(unsafe { fmi2GetFMUstate(f.c, &mut a) }, OK);
+    assert_eq!(unsafe { fmi2GetFMUstate(g.c, &mut b) }, OK);
+    assert_ne!(a, b, "state handles are unique across instances");
+    assert_eq!(unsafe { fmi2SetFMUstate(g.c, a) }, ERROR);
+    let copy = a;
+    assert_eq!(unsafe { fmi2FreeFMUstate(f.c, &mut a) }, OK);
+    assert_eq!(unsafe { fmi2SetFMUstate(f.c, copy) }, ERROR, "freed");
+    let mut again = copy;
+    assert_eq!(unsafe { fmi2FreeFMUstate(f.c, &mut again) }, ERROR);
+    assert_eq!(unsafe { fmi2FreeFMUstate(g.c, &mut b) }, OK);
+}
+
+/// Every single-byte corruption of a serialized state is either refused with fmi2Error, leaving
+/// the instance as it was, or yields a state that passes every check of a live instance (a flip
+/// inside a float's mantissa, say) and steps like one; none crashes or wedges the instance.
+#[test]
+fn every_byte_flip_of_a_serialized_state_is_refused_or_harmless() {
+    let f = Fmu::new("flips");
+    f.init(0.0);
+    assert_eq!(f.step(0.0, 0.5), OK);
+    let bytes = f.serialize();
+    let reference = (f.real("x"), f.real("elapsed"));
+    let (mut refused, mut accepted) = (0, 0);
+    for k in 0..bytes.len() {
+        for mask in [0x01u8, 0x80, 0xff] {
+            let mut bad = bytes.clone();
+            bad[k] ^= mask;
+            let (status, mut state) = f.deserialize(&bad);
+            if status == OK {
+                accepted += 1;
+                let g = Fmu::new("flips-target");
+                assert_eq!(unsafe { fmi2FreeFMUstate(f.c, &mut state) }, OK);
+                let (s2, st2) = g.deserialize(&bad);
+                assert_eq!(s2, OK);
+                assert_eq!(unsafe { fmi2SetFMUstate(g.c, st2) }, OK);
+                let mut x = 0.0;
+                assert_eq!(unsafe { fmi2GetReal(g.c, &Fmu::vr("x"), 1, &mut x) }, OK);
+                assert!(x.is_finite());
+            } else {
+                refused += 1;
+                assert_eq!(status, ERROR);
+                assert_eq!((f.real("x"), f.real("elapsed")), reference, "byte {k}: a refused state changes nothing");
+            }
+        }
+    }
+    assert!(refused > 0 && accepted > 0, "refused {refused}, accepted {accepted}");
+    assert_eq!(f.step(0.5, 0.5), OK, "the instance goes on");
+}
+
+#[test]
+fn states_that_could_never_have_been_saved_are_refused() {
+    use crate::fmi2::snapshot::{Clock, Snapshot};
+    use crate::fmi2::state_machine::ModelState;
+    let f = Fmu::new("tags");
+    let guid = crate::fmi2::guid_of::<Decay>(2);
+    let good = Snapshot::<Decay> {
+        state: ModelState::StepComplete,
+        settings: Decay::default_settings(2),
+        run: Some(Decay { x: 0.5, elapsed: 1.0 }),
+        clock: Clock { start: 0.0, stop: None, elapsed: 1.0 },
+    };
+    assert_eq!(f.deserialize(&good.to_bytes(&guid).unwrap()).0, OK);
+    let cases: Vec<(&str, Snapshot<Decay>)> = vec![
+        ("StepInProgress", Snapshot { state: ModelState::StepInProgress, ..good.clone() }),
+        ("Fatal", Snapshot { state: ModelState::Fatal, ..good.clone() }),
+        ("without a run", Snapshot { run: None, ..good.clone() }),
+        ("clock", Snapshot { clock: Clock { elapsed: -1.0, ..good.clock }, ..good.clone() }),
+        ("clock", Snapshot { clock: Clock { stop: Some(-5.0), ..good.clock }, ..good.clone() }),
+        ("gains has 3", Snapshot { settings: Settings { gains: vec![1.0; 3], ..good.settings.clone() }, ..good.clone() }),
+        ("k = -1.0 breaks its rule k > 0", Snapshot { settings: Settings { k: -1.0, ..good.settings.clone() }, ..good.clone() }),
+        ("behaviour = 7 breaks its rule", Snapshot { settings: Settings { behaviour: 7, ..good.settings.clone() }, ..good.clone() }),
+        ("must not exceed", Snapshot { settings: Settings { k: 1e3, ..good.settings.clone() }, ..good.clone() }),
+        ("failed on purpose", Snapshot { run: Some(Decay { x: f64::NAN, elapsed: 1.0 }), ..good.clone() }),
+    ];
+    for (why, s) in cases {
+        let (status, _) = f.deserialize(&s.to_bytes(&guid).unwrap());
+        assert_eq!(status, ERROR, "{why}");
+        assert!(f.last().contains(why), "{why}: {}", f.last());
+    }
+    assert_eq!(f.deserialize(&good.to_bytes("{another GUID}").unwrap()).0, ERROR);
+    assert!(f.last().contains("different interface"));
+}
