@@ -77,8 +77,12 @@ impl Model for Decay {
                 .rule(Rule::Positive),
             Var::parameter("x0", Variability::Fixed, Acc::real(|s, _| s.x0, |s, _, x| s.x0 = x)).unit(&ONE),
             Var::input("u", Acc::real(|s, _| s.u, |s, _, x| s.u = x)).unit(&ONE),
-            Var::parameter("behaviour", Variability::Tunable, Acc::integer(|s, _| s.behaviour, |s, _, x| s.behaviour = x))
-                .rule(Rule::Choice(&BEHAVIOUR)),
+            Var::parameter(
+                "behaviour",
+                Variability::Tunable,
+                Acc::integer(|s, _| s.behaviour, |s, _, x| s.behaviour = x),
+            )
+            .rule(Rule::Choice(&BEHAVIOUR)),
             Var::parameter(
                 "gain[{i}]",
                 Variability::Fixed,
@@ -164,7 +168,9 @@ impl log::Log for Capture {
 static CAPTURE: Capture = Capture;
 
 fn messages(instance: &str) -> Vec<(log::Level, String)> {
-    LOG.lock().map(|v| v.iter().filter(|(n, ..)| n == instance).map(|(_, l, m)| (*l, m.clone())).collect()).unwrap_or_default()
+    LOG.lock()
+        .map(|v| v.iter().filter(|(n, ..)| n == instance).map(|(_, l, m)| (*l, m.clone())).collect())
+        .unwrap_or_default()
 }
 
 fn last(instance: &str) -> String {
@@ -192,7 +198,8 @@ impl Fmu {
             componentEnvironment: null_mut(),
         });
         let (n, g) = (CString::new(name).unwrap(), CString::new(crate::fmi2::guid_of::<Decay>(2)).unwrap());
-        let c = unsafe { fmi2Instantiate(n.as_ptr(), fmi2Type_fmi2CoSimulation, g.as_ptr(), null(), &*callbacks, 0, 0) };
+        let c =
+            unsafe { fmi2Instantiate(n.as_ptr(), fmi2Type_fmi2CoSimulation, g.as_ptr(), null(), &*callbacks, 0, 0) };
         assert!(!c.is_null(), "instantiate {name}: {:?}", messages(name));
         Fmu { c, name: name.into(), _callbacks: callbacks }
     }
@@ -252,7 +259,8 @@ impl Drop for Fmu {
 fn handles_are_looked_up_never_dereferenced() {
     let f = Fmu::new("handles");
     let live = registry::live_count();
-    let made_up = [null_mut(), std::ptr::without_provenance_mut::<c_void>(1), std::ptr::without_provenance_mut(0xdead_beef)];
+    let made_up =
+        [null_mut(), std::ptr::without_provenance_mut::<c_void>(1), std::ptr::without_provenance_mut(0xdead_beef)];
     for c in made_up {
         assert_eq!(unsafe { fmi2DoStep(c, 0.0, 0.1, 0) }, ERROR);
         assert_eq!(unsafe { fmi2Reset(c) }, ERROR);
@@ -338,7 +346,11 @@ fn sets_are_all_or_nothing_and_tunable_changes_pass_the_cross_rules() {
     let f = Fmu::new("rules");
     let vrs = [Fmu::vr("k"), Fmu::vr("x0")];
     assert_eq!(unsafe { fmi2SetReal(f.c, vrs.as_ptr(), 2, [5.0, f64::NAN].as_ptr()) }, ERROR);
-    assert!(f.last().contains("x0 = NaN rejected (rule: x0 must be finite); the previous value is kept"), "{}", f.last());
+    assert!(
+        f.last().contains("x0 = NaN rejected (rule: x0 must be finite); the previous value is kept"),
+        "{}",
+        f.last()
+    );
     assert!(!f.last().contains("fmi2SetReal: fmi2SetReal"), "the function is named once: {}", f.last());
     assert_eq!(f.set_int("behaviour", 9), ERROR);
     assert!(f.last().contains("behaviour is one of 0 = decay, 1 = panic"), "{}", f.last());
@@ -383,7 +395,8 @@ fn log_categories_switch_calls_events_and_errors() {
     assert_eq!(f.step(0.0, 0.25), OK);
     let log = messages("categories");
     assert!(
-        log.iter().any(|(_, m)| m.starts_with("fmi2DoStep(currentCommunicationPoint = 0.0, communicationStepSize = 0.25")),
+        log.iter()
+            .any(|(_, m)| m.starts_with("fmi2DoStep(currentCommunicationPoint = 0.0, communicationStepSize = 0.25")),
         "logCalls names the call and its arguments: {log:?}"
     );
     assert!(!log.iter().any(|(_, m)| m.starts_with("stepped to")), "logEvents is still off");
@@ -512,9 +525,18 @@ fn states_that_could_never_have_been_saved_are_refused() {
         ("without a run", Snapshot { run: None, ..good.clone() }),
         ("clock", Snapshot { clock: Clock { elapsed: -1.0, ..good.clock }, ..good.clone() }),
         ("clock", Snapshot { clock: Clock { stop: Some(-5.0), ..good.clock }, ..good.clone() }),
-        ("gains has 3", Snapshot { settings: Settings { gains: vec![1.0; 3], ..good.settings.clone() }, ..good.clone() }),
-        ("k = -1.0 breaks its rule k > 0", Snapshot { settings: Settings { k: -1.0, ..good.settings.clone() }, ..good.clone() }),
-        ("behaviour = 7 breaks its rule", Snapshot { settings: Settings { behaviour: 7, ..good.settings.clone() }, ..good.clone() }),
+        (
+            "gains has 3",
+            Snapshot { settings: Settings { gains: vec![1.0; 3], ..good.settings.clone() }, ..good.clone() },
+        ),
+        (
+            "k = -1.0 breaks its rule k > 0",
+            Snapshot { settings: Settings { k: -1.0, ..good.settings.clone() }, ..good.clone() },
+        ),
+        (
+            "behaviour = 7 breaks its rule",
+            Snapshot { settings: Settings { behaviour: 7, ..good.settings.clone() }, ..good.clone() },
+        ),
         ("must not exceed", Snapshot { settings: Settings { k: 1e3, ..good.settings.clone() }, ..good.clone() }),
         ("failed on purpose", Snapshot { run: Some(Decay { x: f64::NAN, elapsed: 1.0 }), ..good.clone() }),
     ];

@@ -395,3 +395,118 @@ fn a_speed_the_six_dof_cannot_trim_is_refused_at_initialization() {
     assert_eq!(f.set_real("V0", 12.0), OK, "still in initialization mode: fix and retry");
     assert_eq!(unsafe { fmi2ExitInitializationMode(f.c) }, OK);
 }
+
+// ----- time, work and corrupted states (the misuse suite's UavFormation cases) -------------------
+
+impl Fmu {
+    fn start(&self, start: f64, uav_model: i32) {
+        assert_eq!(self.set_int("uav_model", uav_model), OK);
+        unsafe {
+            assert_eq!(fmi2SetupExperiment(self.c, 0, 0.0, start, 0, 0.0), OK);
+            assert_eq!(fmi2EnterInitializationMode(self.c), OK);
+            assert_eq!(fmi2ExitInitializationMode(self.c), OK);
+        }
+    }
+}
+
+/// The same run (no scheduled loss) started at t = 0 and at a Unix-epoch time gives the same
+/// outputs: the formation integrates in elapsed time, so the arithmetic is identical, bit for bit
+/// (the requirement is 1e-9 m), for both aircraft and steps of 0.1, 1 and 2 s.
+#[test]
+fn a_run_started_at_an_epoch_time_equals_the_run_started_at_zero() {
+    for uav_model in [1, 2] {
+        for h in [0.1, 1.0, 2.0] {
+            let run = |start: f64| {
+                let f = Fmu::new(&format!("epoch-{uav_model}-{h}-{start}"));
+                f.start(start, uav_model);
+                let steps = (20.0 / h) as u32;
+                for k in 0..steps {
+                    let t = start + f64::from(k) * h;
+                    assert_eq!(unsafe { fmi2DoStep(f.c, t, h, 1) }, OK, "{}", f.last_message());
+                }
+                f.reals()
+            };
+            assert_eq!(run(0.0), run(1.7e9), "uav_model {uav_model}, h = {h}");
+        }
+    }
+}
+
+#[test]
+fn a_step_beyond_the_work_bound_is_refused_at_once_and_changes_nothing() {
+    let f = Fmu::new("unbounded");
+    f.start(0.0, 1);
+    let before = f.reals();
+    assert_eq!(unsafe { fmi2DoStep(f.c, 0.0, 1e300, 1) }, ERROR);
+    let m = f.last_message();
+    assert!(m.contains("more than max_internal_steps = 1000000: raise max_internal_steps"), "{m}");
+    assert_eq!(f.reals(), before);
+    // The bound is a tunable parameter: raised, a longer step is taken.
+    assert_eq!(unsafe { fmi2DoStep(f.c, 0.0, 20_000.0, 1) }, ERROR, "2e6 internal steps > 1e6");
+    assert_eq!(f.set_int("max_internal_steps", 3_000_000), OK);
+    assert_eq!(f.set_int("max_internal_steps", 0), ERROR, "at least one step");
+    assert_eq!(unsafe { fmi2DoStep(f.c, 0.0, 1.0, 1) }, OK);
+}
+
+/// A serialized state whose step size was patched to 0, negative or tiny: 0 and negative break
+/// the rule 0 < step_size < 1 and are refused when deserialized; 1e-300 passes the rule but its
+/// next step needs ~1e299 internal steps, which the work bound refuses at once (it used to hang).
+#[test]
+fn a_patched_step_size_is_refused_or_bounded() {
+    let f = Fmu::new("patched");
+    f.start(0.0, 1);
+    let mut saved: fmi2FMUstate = null_mut();
+    assert_eq!(unsafe { fmi2GetFMUstate(f.c, &mut saved) }, OK);
+    let mut size = 0usize;
+    assert_eq!(unsafe { fmi2SerializedFMUstateSize(f.c, saved, &mut size) }, OK);
+    let mut bytes = vec![0u8; size];
+    assert_eq!(unsafe { fmi2SerializeFMUstate(f.c, saved, bytes.as_mut_ptr().cast(), size) }, OK);
+    let pattern = 0.01f64.to_le_bytes();
+    let places: Vec<usize> = (0..bytes.len() - 8).filter(|&k| bytes[k..k + 8] == pattern).collect();
+    assert!(!places.is_empty(), "the step size is in the state");
+    for (value, refused) in [(0.0, true), (-0.01, true), (1e-300, false)] {
+        let mut patched = bytes.clone();
+        for &k in &places {
+            patched[k..k + 8].copy_from_slice(&f64::to_le_bytes(value));
+        }
+        let mut state: fmi2FMUstate = null_mut();
+        let status = unsafe { fmi2DeSerializeFMUstate(f.c, patched.as_ptr().cast(), size, &mut state) };
+        if refused {
+            assert_eq!(status, ERROR, "step_size = {value}");
+            assert!(f.last_message().contains("step_size"), "{}", f.last_message());
+        } else {
+            assert_eq!(status, OK);
+            assert_eq!(unsafe { fmi2SetFMUstate(f.c, state) }, OK);
+            assert_eq!(unsafe { fmi2DoStep(f.c, 0.0, 0.1, 1) }, ERROR, "refused, not a hang");
+            assert!(f.last_message().contains("max_internal_steps"));
+        }
+    }
+}
+
+/// The log tells the loss before its detection, both at the loss time.
+#[test]
+fn the_loss_is_logged_before_its_detection() {
+    let f = Fmu::new("event-order");
+    assert_eq!(f.set_int("lost_uav", 3), OK);
+    let cat = CString::new("logEvents").unwrap();
+    assert_eq!(unsafe { fmi2SetDebugLogging(f.c, 1, 1, &cat.as_ptr()) }, OK);
+    f.start(0.0, 1);
+    f.run(0.0, 301.0, 0.1);
+    let log: Vec<String> = messages("event-order").into_iter().filter(|m| m.starts_with("t = ")).collect();
+    assert_eq!(log, ["t = 300: UAV 3 lost", "t = 300: loss of UAV 3 detected, its neighbours re-linked"]);
+}
+
+/// A target faster than the aircraft can orbit: fmi2DoStep returns fmi2Warning once per UAV and
+/// logs why; the formation goes on.
+#[test]
+fn an_unorbitable_target_is_a_warning_once_per_uav() {
+    let f = Fmu::new("too-fast");
+    let cat = CString::new("logStatusWarning").unwrap();
+    assert_eq!(unsafe { fmi2SetDebugLogging(f.c, 1, 1, &cat.as_ptr()) }, OK);
+    f.start(0.0, 1);
+    assert_eq!(f.set_real("target_velocity_north", 16.0), OK);
+    assert_eq!(unsafe { fmi2DoStep(f.c, 0.0, 0.1, 1) }, fmi2Status_fmi2Warning);
+    assert_eq!(unsafe { fmi2DoStep(f.c, 0.1, 0.1, 1) }, OK, "once, not at every step");
+    let warnings: Vec<String> =
+        messages("too-fast").into_iter().filter(|m| m.contains("cannot orbit the target")).collect();
+    assert_eq!(warnings.len(), N, "{warnings:?}");
+}
