@@ -51,6 +51,8 @@ def parse_args(argv=None):
     parser.add_argument("--uav-model", default="six_dof",
                         help="aircraft model: kinematic or six_dof, or their codes 1, 2 (default: %(default)s)")
     parser.add_argument("--tau-p", type=float, default=0.1, help="adaptation time-scale factor (paper: 0.1)")
+    parser.add_argument("--stop-time", type=float, default=None,
+                        help="end of the runs (default: the DefaultExperiment's, 900 s; shorter runs are for smoke tests)")
     return parser.parse_args(argv)
 
 
@@ -58,13 +60,14 @@ def parse_args(argv=None):
 class Formation:
     """The FMU, its model description and the parameter defaults."""
 
-    def __init__(self, path: Path):
+    def __init__(self, path: Path, stop_time=None):
         self.path = path
         self.md = read_model_description(str(path))
         self.vars = {v.name: v for v in self.md.modelVariables}
         self.codes = choice_codes(path)
         self.n = sum(1 for name in self.vars if name.startswith("uav[") and name.endswith("].alive"))
         self.unzipdir = fmpy.extract(str(path))
+        self.stop_time = float(stop_time if stop_time is not None else self.md.defaultExperiment.stopTime)
 
     def close(self):
         shutil.rmtree(self.unzipdir, ignore_errors=True)
@@ -88,7 +91,7 @@ class Formation:
             self.unzipdir,
             model_description=self.md,
             start_time=float(de.startTime),
-            stop_time=float(de.stopTime),
+            stop_time=self.stop_time,
             output_interval=float(de.stepSize),
             start_values=start_values,
         )
@@ -274,7 +277,7 @@ def main(argv=None):
                  f"or pass --fmu / set UAVFORMATION_FMU")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    f = Formation(fmu)
+    f = Formation(fmu, args.stop_time)
     try:
         model = f.enum_value("uav_model", args.uav_model)
         off, after_loss = f.enum_value("adaptation", "off"), f.enum_value("adaptation", "after_loss")
@@ -298,11 +301,11 @@ def main(argv=None):
         ], v_star)
         table = markdown_table(f, rows)
         text = "\n".join([
-            "# Paper experiment: final values at t = 900 s",
+            f"# Paper experiment: final values at t = {f.stop_time:g} s",
             "",
             f"FMU `{fmu.name}`, N = {f.n}, uav_model = {args.uav_model}, chain topology, "
             f"V0 = {v0:g} m/s, loss of UAV {LOST} at t = {f.default('loss_time'):g} s, "
-            f"DefaultExperiment 0..900 s with communication step {float(f.md.defaultExperiment.stepSize):g} s.",
+            f"runs 0..{f.stop_time:g} s with communication step {float(f.md.defaultExperiment.stepSize):g} s.",
             "",
             f"Analytic post-loss speed without adaptation: V* = V0 + v_f (2/pi) atan(k_theta (D{LOST} - D{LOST - 1}) / "
             f"{f.n - 1}) = {v_star:.10f} m/s.",

@@ -16,6 +16,7 @@ from conftest import (
     ADAPT_OFF,
     N_UAVS,
     RING,
+    SIGMOID_ATAN,
     SIGMOID_TANH,
     equilibrium_interaction,
     np_wrap,
@@ -212,13 +213,31 @@ def test_adaptation_always_adapts_from_the_start(sim, params):
 
 
 def test_tanh_sigmoid(sim, params):
-    # model.md 3: tanh with a_s = 1 (atan with a_s = 2/pi is the default).
+    """The sigmoid alone changes the adaptation, by the amount the law predicts. Both runs use
+    the same a_s and tau_p; right after the loss agent 2's error e is about 1.9 rad, so with
+    tau_p = 0.9 tanh and atan differ by about 0.1. With a slow a_s = 0.01 the copies barely feed
+    back into the errors within 2 s (relative 2e-3: the loop gain a_s tau_p f' ~ 2e-3 1/s), so
+    the tanh run's copy dn_2 differs from the atan run's by integral a_s (tanh(tau_p e) -
+    atan(tau_p e)) dt over [t_loss, t_loss + 2 s], evaluated on the atan run's own e(t)
+    (trapezoid on the 0.1 s grid; the runs' e differ by ~5e-4 relative). 1 % covers all three
+    effects; a sigmoid that were ignored (difference 0) fails it."""
+    common = {"adaptation": ADAPT_AFTER_LOSS, "a_s": 0.01, "tau_p": 0.9}
+    tanh = sim({**common, "sigmoid": SIGMOID_TANH})
+    atan = sim({**common, "sigmoid": SIGMOID_ATAN})
+    t0 = params["loss_time"]
+    i0, i1 = atan.index(t0), atan.index(t0 + 2.0)
+    x = common["tau_p"] * np.asarray(atan["uav[2].error_next"][i0:i1 + 1])
+    rate = common["a_s"] * (np.tanh(x) - np.arctan(x))
+    predicted = float(np.sum((rate[1:] + rate[:-1]) / 2) * 0.1)
+    observed = tanh["uav[2].desired_next"][i1] - atan["uav[2].desired_next"][i1]
+    assert abs(predicted) > 1e-4, predicted
+    assert abs(observed - predicted) < 0.01 * abs(predicted), (observed, predicted)
+
+
+def test_tanh_sigmoid_restores_v0(sim, params):
     res = sim({"adaptation": ADAPT_AFTER_LOSS, "sigmoid": SIGMOID_TANH, "a_s": 1.0})
-    ref = sim({"adaptation": ADAPT_AFTER_LOSS})
     for i, v in final_speeds(res, survivors(3)).items():
         assert abs(v - params["V0"]) < SPEED_TOL, (i, v)
-    i = ref.index(params["loss_time"] + 20)
-    assert res["uav[2].desired_next"][i] != ref["uav[2].desired_next"][i], "sigmoid had no effect"
 
 
 # ------------------------------------------------------------------------------ detection_delay

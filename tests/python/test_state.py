@@ -6,7 +6,7 @@ operations, so any difference at all means part of the state was not saved or re
 
 import threading
 
-from conftest import ADAPT_AFTER_LOSS, ADAPT_OFF
+from conftest import ADAPT_AFTER_LOSS, ADAPT_ALWAYS, ADAPT_OFF
 
 H = 0.1  # communication step of the DefaultExperiment
 
@@ -101,13 +101,19 @@ def test_serialized_state_carries_the_parameters(make_instance):
 
 
 def test_reset_returns_to_defaults(make_instance):
+    """Parameters that change the run from its first step (V0, k_theta, adaptation always with a
+    fast tau_p) are all back at their start values after fmi2Reset: the run after the reset equals
+    a fresh instance's, while the run before it differs from it."""
+    changed = {"V0": 13.0, "k_theta": 3.0, "adaptation": ADAPT_ALWAYS, "tau_p": 0.5}
     fresh = make_instance().setup()
     reference = run(fresh, 100)
-    inst = make_instance().setup({"tau_p": 0.5, "adaptation": ADAPT_OFF})
-    run(inst, 50)
+    inst = make_instance().setup(changed)
+    before = run(inst, 100)
+    assert before != reference, "the changed parameters act within the window"
     inst.slave.reset()
     inst.setup()
-    assert inst.get("tau_p") == fresh.get("tau_p")
+    for name in changed:
+        assert inst.get(name) == fresh.get(name), name
     again = run(inst, 100)
     assert again == reference, first_difference(again, reference)
 
