@@ -1,9 +1,10 @@
-"""The default aircraft, the full nonlinear 6-DOF Zagi (issue 3), through fmpy.
+"""The default aircraft, the full nonlinear 6-DOF Zagi, through fmpy.
 
-Tolerances are the acceptance criteria of the 6-DOF formation (0.05 m/s, 1e-2 rad, 2 % of rho):
-unlike the kinematic model, the 6-DOF airframe, its autopilot and the sideslip of a rudderless
-wing in a turn couple into the phase layer, so the model-level test of exact convergence is in
-fmu_src/uav_formation/src/model/six_dof_tests.rs and here the interface criteria are checked.
+Tolerances come from the convergence of the formation flown by the 6-DOF aircraft, measured
+through this interface: after the saturated transient the survivors' deviation from V* decays at
+0.057 1/s (2.4e-6 m/s at 600 s, 2.8e-11 m/s at 800 s) and the no-loss errors at 0.038 1/s
+(4.2e-6 rad at 500 s, 2.2e-9 rad at 700 s), leaving ~1e-12 at 900 s. 1e-9 is a margin of ~1000,
+i.e. the tests still pass if the decay started about two minutes later.
 """
 
 import math
@@ -24,47 +25,64 @@ def test_six_dof_is_the_default(defaults):
     assert defaults["uav_model"] == SIX_DOF
 
 
-def test_no_loss_errors_fall_below_1e_2(sim):
+def test_no_loss_errors_vanish(sim):
     r = run(sim, lost_uav=0, adaptation=ADAPT_OFF)
     for i in range(1, 4):
-        assert abs(r.final(f"uav[{i}].error_next")) < 1e-2
+        assert abs(r.final(f"uav[{i}].error_next")) < 1e-9
 
 
 def test_loss_without_adaptation_settles_at_the_analytic_speed(sim, params):
     r = run(sim, adaptation=ADAPT_OFF)
     expected = post_loss_speed_chain_lose_3(params)
     for i in survivors(3):
-        assert abs(r.final(f"uav[{i}].airspeed") - expected) < 0.05
+        assert abs(r.final(f"uav[{i}].airspeed") - expected) < 1e-9
 
 
 def test_adaptation_returns_the_survivors_to_v0(sim, params):
     r = run(sim, adaptation=ADAPT_AFTER_LOSS)
     for i in survivors(3):
-        assert abs(r.final(f"uav[{i}].airspeed") - params["V0"]) < 0.05
+        assert abs(r.final(f"uav[{i}].airspeed") - params["V0"]) < 1e-9
 
 
 def test_steady_orbit_radius_and_bank_angle(sim, params):
-    """On the orbit the lift balances weight and centripetal force: tan(phi) = V^2 / (g rho) when
-    the side force is negligible (C_Y_beta beta is small next to C_L); allow 10 % for it."""
+    """In still air the orbit of radius rho is an invariant set of the guidance with its exact
+    course-rate feed-forward (docs/guidance.md), so after 600 s only the decayed transient is left
+    (measured 3.9e-9 m): 1e-6 m. The steady turn is the same for every UAV (they fly one pattern at
+    one speed, 1e-9 rad). A coordinated turn needs tan(phi) = V^2 / (g rho); the rudderless wing
+    flies it with a small sideslip whose side force the bank must also balance, so the roll is
+    above that value, by atan(|Y| / L) (measured 2.5e-3 rad, 1.7 %); we bound the side force by
+    |C_Y_beta| beta / C_L with |beta| < 0.05 rad: 5.7e-3 rad."""
     r = run(sim, lost_uav=0, adaptation=ADAPT_OFF)
     late = r.time >= 600.0
+    rolls = []
     for i in range(1, 5):
         radius = r[f"uav[{i}].radius"][late]
-        assert np.max(np.abs(radius - params["rho"])) < 0.02 * params["rho"]
+        assert np.max(np.abs(radius - params["rho"])) < 1e-6
         v = r.final(f"uav[{i}].groundspeed")
-        expected_roll = math.atan(v * v / (G * params["rho"]))
-        assert abs(r.final(f"uav[{i}].roll") - expected_roll) < 0.1 * expected_roll
+        coordinated = math.atan(v * v / (G * params["rho"]))
+        roll = r.final(f"uav[{i}].roll")
+        assert coordinated < roll < coordinated + 5.7e-3, (roll, coordinated)
+        rolls.append(roll)
         assert 0.0 < r.final(f"uav[{i}].throttle") <= 1.0
         assert r.final(f"uav[{i}].elevator") != 0.0
+    assert max(rolls) - min(rolls) < 1e-9
 
 
-def test_wind_separates_airspeed_from_groundspeed(sim, params):
-    r = sim(start_values={"lost_uav": 0, "wind_north": 3.0}, stop_time=120.0, force_kinematic=False, cache=False)
-    air, ground = r["uav[1].airspeed"], r["uav[1].groundspeed"]
-    assert np.all(np.isfinite(air)) and np.max(np.abs(ground - air)) > 1.0
-    # Ground velocity = air velocity + wind, so horizontally |Vg - Va_h| <= |wind| = 3 m/s. The
-    # airspeed output is the 3-D air-relative speed: a climb rate w adds Va - Va_h ~ w^2 / (2 Va),
-    # so the bound is checked once the climb has settled (|w| < 0.01 m/s: below 5e-6 m/s).
-    climb = (r["uav[1].altitude"][-1] - r["uav[1].altitude"][-2]) / (r.time[-1] - r.time[-2])
-    assert abs(climb) < 0.01
-    assert abs(ground[-1] - air[-1]) <= 3.0 + 5e-6
+def test_wind_adds_to_the_air_velocity_along_the_course(sim, params):
+    """Ground speed minus airspeed, as a function of the course chi over the last 300 s of a
+    no-loss run in a 3 m/s north wind: g - a = w.u - (w x u)^2 / (2 a) - (w x u)^4 / (8 a^3) - ...
+    (u the ground direction), so its first harmonic is exactly the wind along the course,
+    w_n cos(chi) + w_e sin(chi); the higher terms are harmonics 0, 2 and 4, fitted alongside.
+    The airspeed is not constant around an orbit in wind (the phase layer keeps correcting it):
+    its variation da modulates the second-order term, which moves the fitted first harmonic by at
+    most w^2 / (2 a) * da / a; with the sixth order ((w/a)^6 a ~ 3e-4 m/s) that is the bound. A wind
+    of the opposite sign gives -3 and fails."""
+    r = sim(start_values={"lost_uav": 0, "wind_north": 3.0}, force_kinematic=False, cache=False)
+    late = r.time >= 600.0
+    chi, g, a = r["uav[1].course"][late], r["uav[1].groundspeed"][late], r["uav[1].airspeed"][late]
+    basis = [np.ones_like(chi)] + [f(k * chi) for k in (1, 2, 3, 4) for f in (np.cos, np.sin)]
+    coef = np.linalg.lstsq(np.column_stack(basis), g - a, rcond=None)[0]
+    a_min, a_max = float(np.min(a)), float(np.max(a))
+    bound = 3.0**2 / (2 * a_min) * (a_max - a_min) / a_min + 3e-4
+    assert bound < 1.0, (a_min, a_max)  # far below the 6 m/s between +3 and a reversed wind
+    assert abs(coef[1] - 3.0) < bound and abs(coef[2]) < bound, (coef[:3], bound)
