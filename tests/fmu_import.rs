@@ -141,3 +141,43 @@ fn fmu_state_round_trips_through_the_importer() {
     b.get_real(&north, &mut second).expect("get");
     assert_eq!(first, second, "bit-identical across the loss at 300 s");
 }
+
+/// MovingTarget through the same importer: its modelDescription is its table, it steps, and a
+/// state round trip through bytes continues exactly (closed-form positions: the position at t
+/// is the same whichever way t was reached).
+#[test]
+fn moving_target_through_the_importer() {
+    use moving_target::MovingTarget;
+    use moving_target::fmu::WaypointSlots;
+    let _ = log::set_logger(&CAPTURE).map(|()| log::set_max_level(log::LevelFilter::Trace));
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target").join("fmu").join("MovingTarget.fmu");
+    let import = fmi::import::from_path::<Fmi2Import>(&path).expect("import MovingTarget.fmu");
+    let md = import.model_description();
+    assert_eq!(md.guid, guid_of::<MovingTarget>(WaypointSlots(8)));
+    assert_eq!(md.model_variables.variables.len(), Table::<MovingTarget>::of(WaypointSlots(8)).count() as usize);
+    let mut inst = import.instantiate_cs("target", false, true).expect("instantiate");
+    inst.set_integer(&[vr(&import, "motion")], &[2]).expect("circle");
+    inst.set_real(&[vr(&import, "radius"), vr(&import, "speed")], &[50.0, 5.0]).expect("radius, speed");
+    FmiInstance::enter_initialization_mode(&mut inst, None, 0.0, None).expect("init");
+    FmiInstance::exit_initialization_mode(&mut inst).expect("exit init");
+    let t = step(&mut inst, 0.0, 100, 0.1);
+    let saved = inst.get_fmu_state().expect("get state");
+    let bytes = inst.serialize_fmu_state(&saved).expect("serialize");
+    step(&mut inst, t, 57, 0.1);
+    let (n, e) = (vr(&import, "north"), vr(&import, "east"));
+    let mut first = [0.0; 2];
+    inst.get_real(&[n, e], &mut first).expect("get");
+    // Clockwise circle from the origin on course 0: centre (0, 50), angle 5/50 t.
+    let chi = 0.1 * (t + 5.7);
+    assert!(
+        (first[0] - 50.0 * chi.sin()).abs() < 1e-9 && (first[1] - 50.0 * (1.0 - chi.cos())).abs() < 1e-9,
+        "{first:?}"
+    );
+    let mut other = import.instantiate_cs("target-2", false, false).expect("instantiate");
+    let restored = other.deserialize_fmu_state(&bytes).expect("deserialize");
+    other.set_fmu_state(&restored).ok().expect("set state");
+    step(&mut other, t, 57, 0.1);
+    let mut second = [0.0; 2];
+    other.get_real(&[n, e], &mut second).expect("get");
+    assert_eq!(first, second);
+}

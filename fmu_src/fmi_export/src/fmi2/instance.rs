@@ -38,44 +38,27 @@ trait Scalar: Copy + Display {
     fn check(rule: Rule, name: &str, x: Self) -> Result<(), String>;
 }
 
-impl Scalar for f64 {
-    const TYPE: VarType = VarType::Real;
-    fn getter<M: Model>(a: &Access<M>) -> Option<Getter<M, f64>> {
-        if let Access::Real(g, _) = a { Some(*g) } else { None }
-    }
-    fn setter<M: Model>(a: &Access<M>) -> Option<Setter<M, f64>> {
-        if let Access::Real(_, s) = a { *s } else { None }
-    }
-    fn check(rule: Rule, name: &str, x: f64) -> Result<(), String> {
-        rule.check_real(name, x)
-    }
+/// The accessors of one base type; `check` is its rule check.
+macro_rules! scalar {
+    ($t:ty, $variant:ident, $check:expr) => {
+        impl Scalar for $t {
+            const TYPE: VarType = VarType::$variant;
+            fn getter<M: Model>(a: &Access<M>) -> Option<Getter<M, $t>> {
+                if let Access::$variant(g, _) = a { Some(*g) } else { None }
+            }
+            fn setter<M: Model>(a: &Access<M>) -> Option<Setter<M, $t>> {
+                if let Access::$variant(_, s) = a { *s } else { None }
+            }
+            fn check(rule: Rule, name: &str, x: $t) -> Result<(), String> {
+                $check(rule, name, x)
+            }
+        }
+    };
 }
 
-impl Scalar for i32 {
-    const TYPE: VarType = VarType::Integer;
-    fn getter<M: Model>(a: &Access<M>) -> Option<Getter<M, i32>> {
-        if let Access::Integer(g, _) = a { Some(*g) } else { None }
-    }
-    fn setter<M: Model>(a: &Access<M>) -> Option<Setter<M, i32>> {
-        if let Access::Integer(_, s) = a { *s } else { None }
-    }
-    fn check(rule: Rule, name: &str, x: i32) -> Result<(), String> {
-        rule.check_integer(name, x)
-    }
-}
-
-impl Scalar for bool {
-    const TYPE: VarType = VarType::Boolean;
-    fn getter<M: Model>(a: &Access<M>) -> Option<Getter<M, bool>> {
-        if let Access::Boolean(g, _) = a { Some(*g) } else { None }
-    }
-    fn setter<M: Model>(a: &Access<M>) -> Option<Setter<M, bool>> {
-        if let Access::Boolean(_, s) = a { *s } else { None }
-    }
-    fn check(_: Rule, _: &str, _: bool) -> Result<(), String> {
-        Ok(())
-    }
-}
+scalar!(f64, Real, Rule::check_real);
+scalar!(i32, Integer, Rule::check_integer);
+scalar!(bool, Boolean, |_: Rule, _: &str, _: bool| Ok(()));
 
 impl<M: Model> Instance<M> {
     /// A new instance in state Instantiated; `given_guid` must be this binary's GUID.
