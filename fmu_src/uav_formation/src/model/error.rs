@@ -1,5 +1,6 @@
 //! What can go wrong between the importer and the formation, by rule.
 
+use super::aircraft::six_dof::trim::TrimError;
 use thiserror::Error;
 
 #[derive(Debug, Error, PartialEq)]
@@ -9,7 +10,11 @@ pub enum FormationError {
     #[error("V0 = {v0} must lie within [V_min, V_max] = [{v_min}, {v_max}]")]
     CruiseSpeed { v0: f64, v_min: f64, v_max: f64 },
     #[error("uav_model = six_dof, V0 = {v0}: {reason}")]
-    Untrimmable { v0: f64, reason: String },
+    Untrimmable {
+        v0: f64,
+        #[source]
+        reason: TrimError,
+    },
     #[error("{what} has {len} elements, this FMU has {expected} UAVs")]
     Shape { what: &'static str, len: usize, expected: usize },
     #[error("the restored run disagrees with its settings: {0}")]

@@ -30,7 +30,7 @@ use nalgebra::Vector3;
 use rigid_body::{MassProperties, RigidBodyState};
 use serde::{Deserialize, Serialize};
 use transfer_functions::TransferFunctions;
-use trim::{heading_for_course, level_state, trim};
+use trim::{TrimError, heading_for_course, level_state, trim};
 
 /// The 6-DOF aircraft: airframe, mass properties and the autopilot designed at `design_airspeed`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -70,7 +70,7 @@ fn wind_vector(w: &Wind) -> Vector3<f64> {
 impl SixDofAircraft {
     /// Trims `airframe` at `design_airspeed`, takes the transfer functions there and designs the
     /// autopilot gains from them (ch. 5-6).
-    pub fn new(airframe: Airframe, design: AutopilotDesign, design_airspeed: f64) -> Result<Self, String> {
+    pub fn new(airframe: Airframe, design: AutopilotDesign, design_airspeed: f64) -> Result<Self, TrimError> {
         let t = trim(&airframe, design_airspeed)?;
         let tf = TransferFunctions::at_trim(&airframe, &t);
         // Without wind V_g = V_a; the course gains use the design airspeed.
@@ -90,7 +90,7 @@ impl SixDofAircraft {
     }
 
     /// The Zagi with the default autopilot design, trimmed at `airspeed`.
-    pub fn zagi(airspeed: f64) -> Result<Self, String> {
+    pub fn zagi(airspeed: f64) -> Result<Self, TrimError> {
         Self::new(Airframe::zagi(), AutopilotDesign::default(), airspeed)
     }
 

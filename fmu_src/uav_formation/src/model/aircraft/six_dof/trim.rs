@@ -69,7 +69,18 @@ fn residuals(a: &Airframe, mp: &MassProperties, va: f64, z: &Unknowns) -> Residu
 /// system is consistent: the airframe is symmetric, so beta* = delta_a* = 0 and the longitudinal
 /// equations fix alpha*, delta_e*, delta_t*). Central-difference Jacobian; stops when the
 /// residual is below 1e-13 m/s^2 or stalls. Fails if no trim exists (e.g. thrust too weak).
-pub fn trim(a: &Airframe, va: f64) -> Result<Trim, String> {
+/// Why an airframe cannot be trimmed at an airspeed.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum TrimError {
+    #[error("trim at V_a = {va} m/s: {reason}")]
+    Singular { va: f64, reason: String },
+    #[error(
+        "no wings-level trim at V_a = {va} m/s below stall with throttle in [0, 1] (best: alpha = {alpha:.3} rad, throttle = {throttle:.3}, residual {residual:.1e})"
+    )]
+    NoTrim { va: f64, alpha: f64, throttle: f64, residual: f64 },
+}
+
+pub fn trim(a: &Airframe, va: f64) -> Result<Trim, TrimError> {
     let mp = MassProperties::of(a);
     let mut z = Unknowns::new(0.1, 0.0, -0.2, 0.0, 0.7);
     let mut r = residuals(a, &mp, va, &z);
@@ -84,7 +95,8 @@ pub fn trim(a: &Airframe, va: f64) -> Result<Trim, String> {
             let col = (residuals(a, &mp, va, &(z + dz)) - residuals(a, &mp, va, &(z - dz))) / 2e-6;
             jac.set_column(k, &col);
         }
-        let step = jac.svd(true, true).solve(&(-r), 1e-14).map_err(|e| format!("trim at V_a = {va} m/s: {e}"))?;
+        let step =
+            jac.svd(true, true).solve(&(-r), 1e-14).map_err(|e| TrimError::Singular { va, reason: e.to_string() })?;
         let next = z + step;
         let r_next = residuals(a, &mp, va, &next);
         if r_next.norm() >= r.norm() {
@@ -97,10 +109,7 @@ pub fn trim(a: &Airframe, va: f64) -> Result<Trim, String> {
     if t.residual < 1e-8 && (0.0..=1.0).contains(&t.deflections.throttle) && t.alpha < a.alpha0 {
         Ok(t)
     } else {
-        Err(format!(
-            "no wings-level trim at V_a = {va} m/s below stall with throttle in [0, 1] (best: alpha = {:.3} rad, throttle = {:.3}, residual {:.1e})",
-            t.alpha, t.deflections.throttle, t.residual
-        ))
+        Err(TrimError::NoTrim { va, alpha: t.alpha, throttle: t.deflections.throttle, residual: t.residual })
     }
 }
 
