@@ -17,14 +17,14 @@ import fmpy
 from fmpy import read_model_description, simulate_fmu
 from fmpy.fmi2 import FMU2Slave
 
+from choices import choice_codes
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def models(md):
-    for t in md.typeDefinitions:
-        if t.name == "UavModel":
-            return [(item.name, int(item.value)) for item in t.items]
-    return [("kinematic", 1)]
+def models(fmu):
+    """Every aircraft model the FMU offers, as (name, code), from its uav_model choice."""
+    return sorted(choice_codes(fmu)["uav_model"].items(), key=lambda item: item[1])
 
 
 def do_step_time(unzipdir, md, uav_model):
@@ -53,7 +53,7 @@ def main():
     unzipdir = fmpy.extract(args.fmu)
     print(f"{Path(args.fmu).name}: 900 s, 4 UAVs, communication step 0.1 s, internal RK4 step 0.01 s")
     print(f"{'uav_model':10s} {'simulate_fmu median':>20s} {'min':>8s} {'max':>8s} {'doStep only':>12s}")
-    for name, value in models(md):
+    for name, value in models(args.fmu):
         runs = []
         for _ in range(args.repeat):
             t0 = time.perf_counter()

@@ -1,4 +1,4 @@
-"""Error behaviour of fmu-interface.md: invalid parameter values, non-finite inputs, unknown value
+"""Error behaviour of docs/interface.md: invalid parameter values, non-finite inputs, unknown value
 references, calls outside the FMI 2.0 state machine and NULL pointers get fmi2Error (fmpy raises
 FMICallException) and a log message naming the variable (or value reference) through the
 importer's logger with its componentEnvironment; never a crash."""

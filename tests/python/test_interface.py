@@ -1,5 +1,5 @@
 """The FMU as a file: compliance checkers and the names, types, units and defaults of
-fmu-interface.md (the contract that importers, tests and users script against)."""
+docs/interface.md (the contract that importers, tests and users script against)."""
 
 import math
 import re

@@ -117,7 +117,7 @@ pub fn variables(n: usize) -> Vec<Var> {
             Tunable,
             METRE_PER_SECOND,
             Rule::Positive,
-            "Lower speed-command limit (V_min < V0 <= V_max)",
+            "Lower speed-command limit (V_min <= V0 <= V_max, V_min < V_max)",
             v_min
         ),
         param!("V_max", Tunable, METRE_PER_SECOND, Rule::Positive, "Upper speed-command limit", v_max),
