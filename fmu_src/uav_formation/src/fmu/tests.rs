@@ -510,3 +510,32 @@ fn an_unorbitable_target_is_a_warning_once_per_uav() {
         messages("too-fast").into_iter().filter(|m| m.contains("cannot orbit the target")).collect();
     assert_eq!(warnings.len(), N, "{warnings:?}");
 }
+
+/// A diverging integration (the 6-DOF at a 0.9 s internal step, far beyond its stability limit)
+/// ends in the error state: the step reports where, further steps are refused, getters still
+/// answer for diagnostics, and fmi2Reset starts over.
+#[test]
+fn a_diverged_integration_ends_in_the_error_state_and_reset_recovers() {
+    let f = Fmu::new("diverges");
+    assert_eq!(f.set_real("step_size", 0.9), OK);
+    f.start(0.0, 2);
+    let mut t = 0.0;
+    let status = loop {
+        let s = unsafe { fmi2DoStep(f.c, t, 1.0, 1) };
+        t += 1.0;
+        if s != OK || t > 120.0 {
+            break s;
+        }
+    };
+    assert_eq!(status, ERROR, "diverged within 120 s");
+    let m = f.last_message();
+    assert!(m.contains("fmi2DoStep: the integration diverged before t = ") && m.contains("is not finite"), "{m}");
+    assert_eq!(unsafe { fmi2DoStep(f.c, t, 1.0, 1) }, ERROR);
+    assert!(f.last_message().contains("fmi2DoStep is not allowed in state Error"));
+    let mut x = 0.0;
+    assert_eq!(unsafe { fmi2GetReal(f.c, &f.vr("uav[1].north"), 1, &mut x) }, OK, "getters answer in Error");
+    assert_eq!(f.set_real("V0", 12.5), ERROR, "setters do not");
+    assert_eq!(unsafe { fmi2Reset(f.c) }, OK);
+    f.start(0.0, 2);
+    assert_eq!(unsafe { fmi2DoStep(f.c, 0.0, 1.0, 1) }, OK, "the default step size flies again");
+}
