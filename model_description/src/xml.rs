@@ -256,6 +256,43 @@ mod tests {
         assert!(xml.contains(r#"unit="rad" displayUnit="deg""#), "angles display in degrees");
     }
 
+    /// The `<CoSimulation>` element states the layer's capabilities, each flag as the runtime
+    /// obeys it (the same constant).
+    #[test]
+    fn the_capabilities_are_the_runtimes() {
+        let xml = model_description::<UavFormation>(Uavs(2)).expect("xml");
+        let mut reader = Reader::from_str(&xml);
+        let cs = loop {
+            match reader.read_event().expect("well-formed XML") {
+                Event::Empty(e) if e.name().as_ref() == "CoSimulation" => break e.into_owned(),
+                Event::Eof => panic!("no CoSimulation element"),
+                _ => {}
+            }
+        };
+        let expected = [
+            ("modelIdentifier", "UavFormation"),
+            ("needsExecutionTool", "false"),
+            ("canHandleVariableCommunicationStepSize", "true"),
+            ("canInterpolateInputs", "false"),
+            ("maxOutputDerivativeOrder", "0"),
+            ("canRunAsynchronuously", "false"),
+            ("canBeInstantiatedOnlyOncePerProcess", "false"),
+            ("canNotUseMemoryManagementFunctions", "true"),
+            ("canGetAndSetFMUstate", "true"),
+            ("canSerializeFMUstate", "true"),
+            ("providesDirectionalDerivative", "false"),
+        ];
+        let got: Vec<(String, String)> = cs
+            .attributes()
+            .map(|a| {
+                let a = a.expect("attribute");
+                (a.key.as_ref().to_string(), a.value.to_string())
+            })
+            .collect();
+        let got: Vec<(&str, &str)> = got.iter().map(|(k, v)| (k.as_str(), v.as_str())).collect();
+        assert_eq!(got, expected);
+    }
+
     fn attr(e: &quick_xml::events::BytesStart<'_>, name: &str) -> String {
         e.try_get_attribute(name).ok().flatten().map(|a| a.value.to_string()).unwrap_or_default()
     }
