@@ -159,6 +159,26 @@ fn run(args: Args) -> Result<(), String> {
     for (_, build) in MODELS.iter().filter(|(name, _)| model.as_deref().is_none_or(|m| m == *name)) {
         build(&opts)?;
     }
+    if opts.all {
+        write_systems(&opts.root.join("target").join("fmu"))?;
+    }
+    Ok(())
+}
+
+/// After a build of every model: the shipped systems of MovingTarget -> UavFormation next to the
+/// FMUs (`OspSystemStructure*.xml`, `UavFormationSystem.ssp`; docs/systems.md), from the same
+/// variable tables and structures as the FMUs just built. Zip times: `SOURCE_DATE_EPOCH` if set,
+/// else 1980-01-01.
+fn write_systems(dir: &Path) -> Result<(), String> {
+    use moving_target::MovingTarget;
+    use uav_formation::UavFormation;
+    let target = systems::Component::of::<MovingTarget>(systems::TARGET, MovingTarget::structure_of_size(None)?);
+    let formation = systems::Component::of::<UavFormation>(systems::FORMATION, UavFormation::structure_of_size(None)?);
+    let system = systems::uav_formation_system(target, formation)?;
+    let time = systems::archive::archive_time(std::env::var("SOURCE_DATE_EPOCH").ok().as_deref())?;
+    for path in systems::write(&system, dir, time)? {
+        println!("wrote {}", path.display());
+    }
     Ok(())
 }
 
