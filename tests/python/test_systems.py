@@ -203,12 +203,21 @@ def test_the_ssp_validates_and_carries_the_sets_with_the_default_bound_first_and
 
 
 def test_the_ssp_holds_the_freshly_built_fmus_byte_for_byte():
+    import datetime
+    import os
     import zipfile
 
+    # Every entry carries one time: SOURCE_DATE_EPOCH (clamped to the zip range, even seconds)
+    # if the build had it, else 1980-01-01 00:00:00.
+    epoch = os.environ.get("SOURCE_DATE_EPOCH")
+    t = datetime.datetime.fromtimestamp(min(max(int(epoch), 315_532_800), 4_354_819_198), datetime.timezone.utc) \
+        if epoch else datetime.datetime(1980, 1, 1)
+    expected = (t.year, t.month, t.day, t.hour, t.minute, t.second // 2 * 2)
     with zipfile.ZipFile(SSP) as z:
         for name in ("MovingTarget.fmu", "UavFormation.fmu"):
-            assert z.read(f"resources/{name}") == (FMU_DIR / name).read_bytes()
-        assert {i.date_time for i in z.infolist()} == {(1980, 1, 1, 0, 0, 0)}, "fixed zip times"
+            assert z.read(f"resources/{name}") == (FMU_DIR / name).read_bytes(), (
+                f"{name} was rebuilt alone after the systems: `cargo run --release --bin build_fmu` rebuilds all")
+        assert {i.date_time for i in z.infolist()} == {expected}, "fixed zip times"
 
 
 # ------------------------------------------------------------------------------------ orbits
