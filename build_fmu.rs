@@ -35,6 +35,10 @@ struct Args {
     /// Where to write the .fmu (one model only; default: target/fmu/<ModelName>.fmu).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Link against this machine's glibc instead of glibc 2.17 (no cargo-zigbuild needed; the
+    /// library then loads only on systems with this machine's glibc or newer).
+    #[arg(long)]
+    native: bool,
 }
 
 fn model_names() -> clap::builder::PossibleValuesParser {
@@ -44,6 +48,8 @@ fn model_names() -> clap::builder::PossibleValuesParser {
 /// What a build needs beyond the model.
 struct Options {
     root: PathBuf,
+    /// cargo-zigbuild, to link the Linux library against glibc 2.17 (None: natively).
+    zigbuild: Option<PathBuf>,
     uavs: Option<usize>,
     out: Option<PathBuf>,
     /// Every model is built: `--uavs` then sizes only the models that have a size.
@@ -67,21 +73,70 @@ fn platform() -> Result<&'static str, String> {
 /// fmi-sys's importer-side logger `callback_log`; tests/symbols.rs fails on any other.
 const EXPORTS: &str = "{\n  global: fmi2*;\n  local: callback_log; *;\n};\n";
 
+/// The Rust target of the portable Linux library: x86-64 with glibc 2.17 (the manylinux2014
+/// baseline: RHEL 7, Ubuntu 14.04, Debian 8 and everything newer), linked by zig.
+const PORTABLE_LINUX_TARGET: &str = "x86_64-unknown-linux-gnu.2.17";
+
+/// cargo-zigbuild on PATH or in the project's .venv (scripts/setup.sh installs it with ziglang).
+fn find_zigbuild(root: &Path) -> Result<PathBuf, String> {
+    let venv = root.join(".venv").join("bin").join("cargo-zigbuild");
+    let on_path = std::env::var_os("PATH")
+        .map(|p| std::env::split_paths(&p).map(|d| d.join("cargo-zigbuild")).collect::<Vec<_>>())
+        .unwrap_or_default();
+    on_path.into_iter().chain([venv]).find(|p| p.is_file()).ok_or_else(|| {
+        "cargo-zigbuild not found (on PATH or in .venv/bin): run scripts/setup.sh, which installs it with \
+         ziglang, or pass --native to link against this machine's glibc"
+            .to_string()
+    })
+}
+
 /// `cargo rustc --release` of the model's package as a cdylib with its `fmu` feature, in a
 /// target directory of its own, so that builds for other N and the workspace's own builds do
-/// not invalidate each other.
-fn build_library(root: &Path, package: &str, size: Option<(&str, usize)>) -> Result<PathBuf, String> {
+/// not invalidate each other. On Linux it is linked by cargo-zigbuild against glibc 2.17 unless
+/// `zigbuild` is None.
+fn build_library(
+    root: &Path,
+    zigbuild: Option<&Path>,
+    package: &str,
+    size: Option<(&str, usize)>,
+) -> Result<PathBuf, String> {
     let target = root.join("target").join("fmu-build");
     std::fs::create_dir_all(&target).map_err(|e| format!("cannot create {}: {e}", target.display()))?;
     let script = target.join("exports.map");
     std::fs::write(&script, EXPORTS).map_err(|e| format!("cannot write {}: {e}", script.display()))?;
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let mut command = Command::new(cargo);
+    let portable = zigbuild.filter(|_| std::env::consts::OS == "linux");
+    let mut command = match portable {
+        Some(zigbuild) => {
+            let mut c = Command::new(zigbuild);
+            c.arg("rustc").env("CARGO", &cargo);
+            // zig comes from the ziglang package of the same .venv (`python3 -m ziglang`).
+            if let Some(bin) = zigbuild.parent() {
+                let path = std::env::var_os("PATH").unwrap_or_default();
+                let paths = std::iter::once(bin.to_path_buf()).chain(std::env::split_paths(&path));
+                c.env("PATH", std::env::join_paths(paths).map_err(|e| format!("PATH: {e}"))?);
+            }
+            c
+        }
+        None => {
+            let mut c = Command::new(&cargo);
+            c.arg("rustc");
+            c
+        }
+    };
+    // Run from the target directory, not the project root: zig reports its library directory
+    // relative to the working directory when it lies below it (as .venv does), and the build
+    // scripts, which run elsewhere, would then not find zig's C headers.
     command
-        .current_dir(root)
-        .args(["rustc", "--release", "--lib", "--crate-type", "cdylib", "--features", "fmu", "-p", package])
+        .current_dir(&target)
+        .arg("--manifest-path")
+        .arg(root.join("Cargo.toml"))
+        .args(["--release", "--lib", "--crate-type", "cdylib", "--features", "fmu", "-p", package])
         .arg("--target-dir")
         .arg(&target);
+    if portable.is_some() {
+        command.args(["--target", PORTABLE_LINUX_TARGET]);
+    }
     if std::env::consts::OS == "linux" {
         // Only the FMI functions exported; and never unloaded while instances live (the registry
         // of live instances is in the library's static memory, and some importers, Ecos among
@@ -99,7 +154,12 @@ fn build_library(root: &Path, package: &str, size: Option<(&str, usize)>) -> Res
         return Err(format!("cargo build of {package} failed ({status})"));
     }
     let file = format!("{}{package}{}", std::env::consts::DLL_PREFIX, std::env::consts::DLL_SUFFIX);
-    let lib = target.join("release").join(file);
+    let out_dir = match portable {
+        // cargo-zigbuild strips the glibc suffix from the target directory's name.
+        Some(_) => target.join("x86_64-unknown-linux-gnu").join("release"),
+        None => target.join("release"),
+    };
+    let lib = out_dir.join(file);
     lib.exists().then_some(lib.clone()).ok_or_else(|| format!("{} was not produced", lib.display()))
 }
 
@@ -110,7 +170,11 @@ fn package(out: &Path, entries: &[(String, &[u8])]) -> Result<(), String> {
     let partial = out.with_extension("fmu.partial");
     let file = std::fs::File::create(&partial).map_err(|e| format!("cannot create {}: {e}", partial.display()))?;
     let mut zip = zip::ZipWriter::new(file);
-    let options = SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
+    // A fixed timestamp (the zip epoch, 1980-01-01) on every entry: the same build gives the
+    // same archive, byte for byte.
+    let options = SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated)
+        .last_modified_time(zip::DateTime::default());
     for (name, bytes) in entries {
         zip.start_file(name.as_str(), options).map_err(|e| format!("zip {name}: {e}"))?;
         zip.write_all(bytes).map_err(|e| format!("zip {name}: {e}"))?;
@@ -130,7 +194,7 @@ fn build<M: Model>(opts: &Options) -> Result<PathBuf, String> {
     };
     let out =
         opts.out.clone().unwrap_or_else(|| opts.root.join("target").join("fmu").join(format!("{}.fmu", info.name)));
-    let lib = build_library(&opts.root, info.package, size)?;
+    let lib = build_library(&opts.root, opts.zigbuild.as_deref(), info.package, size)?;
     let binary = std::fs::read(&lib).map_err(|e| format!("cannot read {}: {e}", lib.display()))?;
     let table = fmi_export::variables::Table::<M>::of(structure);
     table.check().map_err(|e| format!("{}: variable table: {e}", info.name))?;
@@ -150,12 +214,9 @@ fn build<M: Model>(opts: &Options) -> Result<PathBuf, String> {
 fn run(args: Args) -> Result<(), String> {
     // `build_fmu --uavs N --out PATH` (the interface's form) means the formation.
     let model = args.model.or_else(|| (args.uavs.is_some() || args.out.is_some()).then(|| "uav_formation".into()));
-    let opts = Options {
-        root: PathBuf::from(env!("CARGO_MANIFEST_DIR")),
-        uavs: args.uavs.map(|n| n as usize),
-        out: args.out,
-        all: model.is_none(),
-    };
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let zigbuild = if args.native || std::env::consts::OS != "linux" { None } else { Some(find_zigbuild(&root)?) };
+    let opts = Options { zigbuild, root, uavs: args.uavs.map(|n| n as usize), out: args.out, all: model.is_none() };
     for (_, build) in MODELS.iter().filter(|(name, _)| model.as_deref().is_none_or(|m| m == *name)) {
         build(&opts)?;
     }
