@@ -8,6 +8,7 @@ cd "$(dirname "$0")/.."
 need_apt=()
 dpkg -s libclang-dev >/dev/null 2>&1 || need_apt+=(libclang-dev)   # bindgen in fmi-sys
 dpkg -s libtbb12 >/dev/null 2>&1 || need_apt+=(libtbb12)           # ecospy's engine
+dpkg -s valgrind >/dev/null 2>&1 || need_apt+=(valgrind)           # tests/valgrind.rs (memcheck of the C driver)
 if [ ${#need_apt[@]} -gt 0 ]; then
   echo "setup: installing ${need_apt[*]}"
   SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO="sudo"
