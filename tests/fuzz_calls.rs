@@ -21,8 +21,8 @@
 //! FUZZ_HANG_SECONDS). Environment: FUZZ_SEQUENCES (default 500, split over both FMUs),
 //! FUZZ_SEED (default 20260), FUZZ_FLIPS (default 2000 flips of UavFormation's state),
 //! FUZZ_HANG_SECONDS (default 30), FUZZ_TRACE=1 (print every operation before it runs: the last
-//! line names the call of a crash), FUZZ_STRICT=1 (a panic the FMU caught and reported as an
-//! internal error fails the run; by default it is counted and printed), FUZZ_FLIP_UAV_MODEL=2
+//! line names the call of a crash), FUZZ_LENIENT=1 (a panic the FMU caught and reported as an
+//! internal error is only counted and printed; by default it fails the run), FUZZ_FLIP_UAV_MODEL=2
 //! (flip a six_dof state of UavFormation instead of a kinematic one).
 
 use fmi_sys::fmi2::*;
@@ -2036,7 +2036,10 @@ fn random_call_sequences_keep_the_state_machine() {
     );
     assert_eq!(totals.3, 0);
     let panics: u64 = results.iter().map(|r| r.1.caught_panics).sum();
-    assert!(std::env::var_os("FUZZ_STRICT").is_none() || panics == 0, "FUZZ_STRICT: {panics} caught panics");
+    assert!(
+        std::env::var_os("FUZZ_LENIENT").is_some() || panics == 0,
+        "{panics} caught panics (FUZZ_LENIENT=1 to only count them)"
+    );
     if totals.0 >= 200 {
         for (name, stats, _) in &results {
             for (f, row) in F::ALL.iter().zip(&stats.coverage) {
@@ -2258,8 +2261,8 @@ fn byte_flips_of_serialized_states_are_refused_or_harmless() {
         }
         assert!(f.refused > 0, "{name}: some flips must be refused");
         assert!(
-            std::env::var_os("FUZZ_STRICT").is_none() || f.caught_panics == 0,
-            "FUZZ_STRICT: {name}: caught panics"
+            std::env::var_os("FUZZ_LENIENT").is_some() || f.caught_panics == 0,
+            "{name}: caught panics (FUZZ_LENIENT=1 to only count them)"
         );
     }
 }
@@ -2274,7 +2277,6 @@ fn byte_flips_of_serialized_states_are_refused_or_harmless() {
 /// in the error state (no crash). Expected: such a state is refused, or it steps without an
 /// internal error. Run with `-- --ignored`.
 #[test]
-#[ignore = "known defect: the restored kinematic aircraft constants are not checked (docs/misuse.md)"]
 fn a_restored_state_with_corrupted_aircraft_limits_is_refused_or_steps() {
     let uav = Fmu::load("UavFormation");
     let cases = [("max_roll", 45f64.to_radians(), 0x42u8), ("max_climb_rate", 2.5, 0x80)];

@@ -123,6 +123,7 @@ pub trait Model: Clone + Serialize + DeserializeOwned + Send + 'static {
     ) -> Result<(), StepError<Self::Error>>;
 
     /// Restored states only: the run agrees with its settings (lengths, fixed parameters) and
+    /// with the layer's clock (`elapsed`, the time since the start the state was saved at), and
     /// holds finite values, so that stepping it cannot misbehave.
-    fn check_state(&self, settings: &Self::Settings) -> Result<(), Self::Error>;
+    fn check_state(&self, settings: &Self::Settings, elapsed: f64) -> Result<(), Self::Error>;
 }

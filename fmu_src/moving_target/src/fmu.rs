@@ -156,7 +156,13 @@ impl Model for MovingTarget {
         Ok(())
     }
 
-    fn check_state(&self, p: &MotionParams) -> Result<(), MotionError> {
+    fn check_state(&self, p: &MotionParams, elapsed: f64) -> Result<(), MotionError> {
+        if self.elapsed != elapsed {
+            return Err(MotionError::Restored(format!(
+                "the target is at {} s, the FMU's clock at {elapsed} s",
+                self.elapsed
+            )));
+        }
         if Trajectory::new(p)? != self.trajectory {
             return Err(MotionError::Restored("the trajectory differs from the parameters".into()));
         }

@@ -420,7 +420,7 @@ impl<M: Model> Instance<M> {
         }
         M::check_settings(&s.settings).map_err(|e| e.to_string())?;
         if let Some(run) = &s.run {
-            run.check_state(&s.settings).map_err(|e| e.to_string())?;
+            run.check_state(&s.settings, s.clock.elapsed).map_err(|e| e.to_string())?;
         }
         Ok(())
     }

@@ -42,6 +42,8 @@ enum DecayError {
     Refused,
     #[error("gains has {0} elements, not 2")]
     Shape(usize),
+    #[error("the run is at {0} s, the clock at {1} s")]
+    Clock(f64, f64),
 }
 
 /// The unit of k.
@@ -128,7 +130,10 @@ impl Model for Decay {
         Ok(())
     }
 
-    fn check_state(&self, _: &Settings) -> Result<(), DecayError> {
+    fn check_state(&self, _: &Settings, elapsed: f64) -> Result<(), DecayError> {
+        if self.elapsed != elapsed {
+            return Err(DecayError::Clock(self.elapsed, elapsed));
+        }
         crate::finite::check_finite(self).map_err(|_| DecayError::Failed)
     }
 }
@@ -539,6 +544,7 @@ fn states_that_could_never_have_been_saved_are_refused() {
         ),
         ("must not exceed", Snapshot { settings: Settings { k: 1e3, ..good.settings.clone() }, ..good.clone() }),
         ("failed on purpose", Snapshot { run: Some(Decay { x: f64::NAN, elapsed: 1.0 }), ..good.clone() }),
+        ("the run is at 3 s, the clock at 1 s", Snapshot { run: Some(Decay { x: 0.5, elapsed: 3.0 }), ..good.clone() }),
     ];
     for (why, s) in cases {
         let (status, _) = f.deserialize(&s.to_bytes(&guid).unwrap());

@@ -188,7 +188,13 @@ impl Model for UavFormation {
         }
     }
 
-    fn check_state(&self, settings: &Settings) -> Result<(), FormationError> {
+    fn check_state(&self, settings: &Settings, elapsed: f64) -> Result<(), FormationError> {
+        if self.sim.time() != elapsed {
+            return Err(FormationError::Inconsistent(format!(
+                "the formation is at {} s, the FMU's clock at {elapsed} s",
+                self.sim.time()
+            )));
+        }
         self.sim.check(&settings.params)?;
         fmi_export::finite::check_finite(&self.sim).map_err(|e| FormationError::Inconsistent(e.to_string()))
     }

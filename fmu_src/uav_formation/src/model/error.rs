@@ -20,7 +20,7 @@ pub enum FormationError {
     #[error("the restored run disagrees with its settings: {0}")]
     Inconsistent(String),
     #[error(
-        "the step of {step} s needs {needed} internal RK4 steps of step_size = {step_size} s, more than max_internal_steps = {limit}: raise max_internal_steps or make the communication step shorter"
+        "the step of {step:e} s needs {needed:e} internal RK4 steps of step_size = {step_size} s, more than max_internal_steps = {limit}: raise max_internal_steps or make the communication step shorter"
     )]
     TooManySteps { step: f64, needed: f64, step_size: f64, limit: i32 },
     #[error("the integration diverged before t = {time}: {what} is not finite")]

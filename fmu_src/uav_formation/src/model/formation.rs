@@ -136,6 +136,10 @@ impl<A: Aircraft> Formation<A> {
     pub fn start_time(&self) -> f64 {
         self.start_time
     }
+    /// The aircraft model flying every UAV (its constants and design).
+    pub fn aircraft(&self) -> &A {
+        &self.aircraft
+    }
     pub fn params(&self) -> &FormationParams {
         &self.params
     }

@@ -71,9 +71,27 @@ impl Simulation {
     pub fn start_time(&self) -> f64 {
         each!(self, f => f.start_time())
     }
-    /// The consistency of a restored run with `params` (lengths, indices, parameters).
+    /// The consistency of a restored run with `params`: lengths, indices, parameters, and an
+    /// aircraft that is the one these parameters build (the kinematic constants; the 6-DOF
+    /// designed anew at its own design airspeed, which a tunable V0 may have left behind), so
+    /// that a corrupted limit or gain cannot fly.
     pub fn check(&self, params: &FormationParams) -> Result<(), FormationError> {
-        each!(self, f => f.check(params))
+        each!(self, f => f.check(params))?;
+        let expected_aircraft = match self {
+            Simulation::Kinematic(f) => f.aircraft() == &KinematicAircraft::default(),
+            Simulation::SixDof(f) => {
+                let design = f.aircraft().autopilot.trim.airspeed;
+                let rebuilt = SixDofAircraft::zagi(design)
+                    .map_err(|reason| FormationError::Untrimmable { v0: design, reason })?
+                    .with_gusts(params.gusts);
+                f.aircraft() == &rebuilt
+            }
+        };
+        if expected_aircraft {
+            Ok(())
+        } else {
+            Err(FormationError::Inconsistent("its aircraft is not the one its parameters build".into()))
+        }
     }
     pub fn lose_now(&mut self, uav: usize, events: &mut Vec<FormationEvent>) {
         each!(self, f => f.lose_now(uav, events))
