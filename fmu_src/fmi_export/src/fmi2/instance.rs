@@ -87,10 +87,6 @@ impl<M: Model> Instance<M> {
         })
     }
 
-    fn model_log(&self) -> ModelLog<'_> {
-        ModelLog { logger: &self.logger, warned: false }
-    }
-
     // ----- logging -------------------------------------------------------------------------
 
     pub fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> FmiResult {
@@ -423,22 +419,5 @@ impl<M: Model> Instance<M> {
             run.check_state(&s.settings, s.clock.elapsed).map_err(|e| e.to_string())?;
         }
         Ok(())
-    }
-
-    /// How many FMU states are live (tests).
-    pub fn fmu_states(&self) -> usize {
-        self.states.len()
-    }
-}
-
-impl<M: Model> Instance<M> {
-    /// The instance's logger (the guard logs calls and errors through it).
-    pub fn logger(&self) -> &Logger {
-        &self.logger
-    }
-
-    #[doc(hidden)]
-    pub fn model_log_for_tests(&self) -> ModelLog<'_> {
-        self.model_log()
     }
 }

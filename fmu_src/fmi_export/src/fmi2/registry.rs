@@ -62,8 +62,3 @@ pub fn lookup<M: Model>(c: *mut c_void) -> Option<Arc<Slot<M>>> {
 pub fn unregister(c: *mut c_void) {
     registry().live.remove(&c.addr());
 }
-
-/// How many instances are live (for tests and leak checks).
-pub fn live_count() -> usize {
-    registry().live.len()
-}

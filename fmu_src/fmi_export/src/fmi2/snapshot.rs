@@ -125,14 +125,6 @@ impl<M: Model> StateRegistry<M> {
     pub fn free(&mut self, handle: StateHandle) -> FmiResult {
         self.live.remove(&handle).map(drop).ok_or_else(unknown_state)
     }
-
-    pub fn len(&self) -> usize {
-        self.live.len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.live.is_empty()
-    }
 }
 
 fn unknown_state() -> FmiError {

@@ -9,7 +9,7 @@ use crate::variables::{Access, Choices, Rule, Table, VarSpec, Variability};
 use crate::{DefaultExperiment, EventLog, LogKind, Model, ModelInfo, StepError};
 use fmi_sys::fmi2::*;
 use serde::{Deserialize, Serialize};
-use std::ffi::{CString, c_void};
+use std::ffi::{CStr, CString, c_void};
 use std::ptr::{null, null_mut};
 use std::sync::Mutex;
 
@@ -109,7 +109,10 @@ impl Model for Decay {
         if s.gains.len() == n { Ok(()) } else { Err(DecayError::Shape(s.gains.len())) }
     }
 
-    fn instantiate(s: &Settings, _start: f64, _log: &mut dyn EventLog) -> Result<Self, DecayError> {
+    fn instantiate(s: &Settings, _start: f64, log: &mut dyn EventLog) -> Result<Self, DecayError> {
+        if s.behaviour == 3 {
+            log.log(LogKind::Warning, format_args!("a warning at instantiation"));
+        }
         Ok(Decay { x: s.x0, elapsed: 0.0 })
     }
 
@@ -263,22 +266,24 @@ impl Drop for Fmu {
 #[test]
 fn handles_are_looked_up_never_dereferenced() {
     let f = Fmu::new("handles");
-    let live = registry::live_count();
+    assert!(registry::lookup::<Decay>(f.c).is_some(), "registered");
     let made_up =
         [null_mut(), std::ptr::without_provenance_mut::<c_void>(1), std::ptr::without_provenance_mut(0xdead_beef)];
     for c in made_up {
+        assert!(registry::lookup::<Decay>(c).is_none());
         assert_eq!(unsafe { fmi2DoStep(c, 0.0, 0.1, 0) }, ERROR);
         assert_eq!(unsafe { fmi2Reset(c) }, ERROR);
         unsafe { fmi2FreeInstance(c) }; // a no-op, not a crash
     }
-    assert_eq!(registry::live_count(), live, "nothing was freed by made-up handles");
+    assert!(registry::lookup::<Decay>(f.c).is_some(), "nothing was freed by made-up handles");
     // Freed twice: the second call is a no-op; the stale handle is refused from then on.
     let g = Fmu::new("freed");
     let stale = g.c;
+    assert_ne!(stale, f.c);
     unsafe { fmi2FreeInstance(stale) };
+    assert!(registry::lookup::<Decay>(stale).is_none(), "unregistered");
     unsafe { fmi2FreeInstance(stale) };
     assert_eq!(unsafe { fmi2EnterInitializationMode(stale) }, ERROR);
-    assert_eq!(registry::live_count(), live);
     std::mem::forget(g); // already freed
     // The live instance is untouched by all of it.
     f.init(0.0);
@@ -553,4 +558,139 @@ fn states_that_could_never_have_been_saved_are_refused() {
     }
     assert_eq!(f.deserialize(&good.to_bytes("{another GUID}").unwrap()).0, ERROR);
     assert!(f.last().contains("different interface"));
+}
+
+// ----- the remaining rules of the layer (found by cargo mutants) ---------------------------------
+
+#[test]
+fn versions_and_platform() {
+    assert_eq!(unsafe { CStr::from_ptr(fmi2GetVersion()) }.to_str(), Ok("2.0"));
+    assert_eq!(unsafe { CStr::from_ptr(fmi2GetTypesPlatform()) }.to_str(), Ok("default"));
+}
+
+#[test]
+fn setup_experiment_checks_its_times() {
+    let f = Fmu::new("setup");
+    unsafe {
+        assert_eq!(fmi2SetupExperiment(f.c, 0, 0.0, f64::NAN, 0, 0.0), ERROR);
+        assert!(f.last().contains("startTime = NaN must be finite"));
+        assert_eq!(fmi2SetupExperiment(f.c, 0, 0.0, 5.0, 1, 4.0), ERROR);
+        assert!(f.last().contains("stopTime = 4 must be finite and not precede startTime = 5"), "{}", f.last());
+        assert_eq!(fmi2SetupExperiment(f.c, 0, 0.0, 5.0, 1, f64::INFINITY), ERROR);
+        assert_eq!(fmi2SetupExperiment(f.c, 0, 0.0, 5.0, 0, 4.0), OK, "no stop time: its value is ignored");
+        assert_eq!(fmi2SetupExperiment(f.c, 1, 1e-6, 5.0, 1, 5.0), OK, "stop = start is allowed");
+        assert_eq!(fmi2EnterInitializationMode(f.c), OK);
+        assert_eq!(fmi2ExitInitializationMode(f.c), OK);
+        let mut t = 0.0;
+        assert_eq!(fmi2GetRealStatus(f.c, fmi2StatusKind_fmi2LastSuccessfulTime, &mut t), OK);
+        assert_eq!(t, 5.0, "the start time");
+    }
+    assert_eq!(f.step(5.0, 0.1), ERROR, "beyond stopTime = 5");
+    assert!(f.last().contains("beyond stopTime"));
+}
+
+#[test]
+fn the_stop_time_can_be_reached_exactly_but_not_passed() {
+    let f = Fmu::new("stop");
+    unsafe {
+        assert_eq!(fmi2SetupExperiment(f.c, 0, 0.0, 0.0, 1, 1.0), OK);
+        assert_eq!(fmi2EnterInitializationMode(f.c), OK);
+        assert_eq!(fmi2ExitInitializationMode(f.c), OK);
+    }
+    assert_eq!(f.step(0.0, 0.5), OK);
+    assert_eq!(f.step(0.5, 0.5), OK, "ends exactly at the stop time");
+    let mut t = 0.0;
+    assert_eq!(unsafe { fmi2GetRealStatus(f.c, fmi2StatusKind_fmi2LastSuccessfulTime, &mut t) }, OK);
+    assert_eq!(t, 1.0);
+    assert_eq!(f.step(1.0, 1e-3), ERROR);
+}
+
+#[test]
+fn zero_steps_and_tolerances_at_zero() {
+    let f = Fmu::new("zero-step");
+    f.init(0.0);
+    assert_eq!(f.step(0.0, 0.0), ERROR);
+    assert!(f.last().contains("communicationStepSize = 0 must be positive and finite"));
+    // At t = 0 the tolerance is 1 % of the step: 0.0009 is taken as 0, 0.0011 is not.
+    assert_eq!(f.step(0.0011, 0.1), ERROR);
+    assert_eq!(f.step(0.0009, 0.1), OK);
+    assert_eq!(f.real("elapsed"), 0.1, "the FMU's own clock, not the importer's point");
+}
+
+#[test]
+fn outputs_in_initialization_mode_follow_the_parameters() {
+    let f = Fmu::new("init-outputs");
+    unsafe {
+        assert_eq!(fmi2SetupExperiment(f.c, 0, 0.0, 0.0, 0, 0.0), OK);
+        let mut x = 0.0;
+        assert_eq!(fmi2GetReal(f.c, &Fmu::vr("x"), 1, &mut x), ERROR, "no getters in Instantiated");
+        assert_eq!(fmi2EnterInitializationMode(f.c), OK);
+    }
+    assert_eq!(f.real("x"), 1.0, "the run is built on demand from x0");
+    assert_eq!(f.set_real("x0", 2.5), OK);
+    assert_eq!(f.real("x"), 2.5, "and rebuilt after a set");
+    assert_eq!(f.set_real("x", 3.0), ERROR);
+    assert!(f.last().contains("x is an output and cannot be set"));
+    assert_eq!(f.set_int("behaviour", 3), OK);
+    assert_eq!(unsafe { fmi2ExitInitializationMode(f.c) }, WARNING, "a warning while the run is built");
+}
+
+#[test]
+fn inputs_set_after_initialization_act_at_the_next_step() {
+    let f = Fmu::new("inputs");
+    f.init(0.0);
+    assert_eq!(f.set_real("u", 1.0), OK);
+    assert_eq!(f.step(0.0, 1.0), OK);
+    assert!((f.real("x") - 1.0).abs() < 1e-15, "x = u + (x0 - u) e^-1 = 1 exactly when x0 = u = 1");
+    assert_eq!(f.set_real("u", 3.0), OK);
+    assert_eq!(f.step(1.0, 1.0), OK);
+    let expected = 3.0 + (1.0 - 3.0) * (-1.0f64).exp();
+    assert!((f.real("x") - expected).abs() < 1e-15);
+}
+
+#[test]
+fn a_too_short_or_foreign_buffer_is_not_a_state() {
+    let f = Fmu::new("short");
+    for bytes in [&b""[..], b"FMX", b"FMXS\x02", b"FMXT\x02\x00garbage"] {
+        assert_eq!(f.deserialize(bytes).0, ERROR, "{bytes:?}");
+        assert!(f.last().contains("not a Decay FMU state") || f.last().contains("corrupt"), "{}", f.last());
+    }
+}
+
+#[test]
+fn logging_on_switches_every_category_logging_off_keeps_errors() {
+    use crate::fmi2::logger::{LogCategory, Logger};
+    let callbacks = fmi2CallbackFunctions {
+        logger: None,
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: null_mut(),
+    };
+    let on = Logger::new(&callbacks, CString::new("x").unwrap(), true);
+    assert!(LogCategory::ALL.iter().all(|&c| on.is_enabled(c)));
+    let off = Logger::new(&callbacks, CString::new("y").unwrap(), false);
+    let enabled: Vec<_> = LogCategory::ALL.iter().filter(|&&c| off.is_enabled(c)).collect();
+    assert_eq!(enabled, [&LogCategory::StatusError, &LogCategory::StatusFatal]);
+    off.set(LogCategory::Events, true);
+    off.set(LogCategory::StatusFatal, false);
+    assert!(off.is_enabled(LogCategory::Events) && !off.is_enabled(LogCategory::StatusFatal));
+    assert!(LogCategory::ALL.iter().all(|c| !c.description().is_empty()));
+    assert_eq!(LogCategory::from_name("logCalls"), Some(LogCategory::Calls));
+}
+
+#[test]
+fn the_guid_follows_the_interface() {
+    let table = Table::<Decay>::of(2);
+    let defaults = Decay::default_settings(2);
+    let g = crate::variables::guid(&table, &defaults, 2, "fmi2 cs");
+    assert!(g.starts_with('{') && g.ends_with('}') && g.len() == 38, "{g}");
+    assert_eq!(g, crate::fmi2::guid_of::<Decay>(2), "the runtime's GUID is the XML's");
+    let other_start = Settings { x0: 2.0, ..defaults.clone() };
+    assert_ne!(g, crate::variables::guid(&table, &other_start, 2, "fmi2 cs"), "a start value is part of it");
+    assert_ne!(g, crate::variables::guid(&Table::<Decay>::of(3), &Decay::default_settings(3), 3, "fmi2 cs"));
+    assert_ne!(g, crate::variables::guid(&table, &defaults, 2, "fmi3 cs"), "so is the interface");
+    let text = crate::variables::interface_text(&table, &defaults, 2, "fmi2 cs");
+    assert!(text.starts_with("Decay fmi2 cs structure=2\n"), "{text}");
+    assert!(text.contains("gain[{i}]|2|Real|Parameter|Fixed|1|Finite\n1.0 1.0 \n"), "{text}");
 }

@@ -140,6 +140,18 @@ mod tests {
     }
 
     #[test]
+    fn integer_rules_at_their_bounds() {
+        assert_eq!(Rule::Positive.check_integer("n", 0), Err("n > 0".into()));
+        assert!(Rule::Positive.check_integer("n", 1).is_ok());
+        assert!(Rule::NonNegative.check_integer("n", 0).is_ok());
+        assert_eq!(Rule::Open(0.0, 2.0).check_integer("n", 2), Err("0 < n < 2".into()));
+        assert!(Rule::Closed(0.0, 2.0).check_integer("n", 2).is_ok());
+        let modes = Choices { type_name: "M", items: &[(0, "off"), (2, "on")] };
+        assert_eq!((modes.min(), modes.max()), (0, 2));
+        assert!(Rule::Choice(&modes).check_integer("m", 1).is_err(), "between the codes is not a code");
+    }
+
+    #[test]
     fn choices_know_their_range_and_names() {
         assert_eq!((TOPOLOGY.min(), TOPOLOGY.max()), (1, 2));
         assert_eq!(TOPOLOGY.code_of("ring"), Some(2));
