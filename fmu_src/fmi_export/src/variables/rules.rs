@@ -146,9 +146,10 @@ mod tests {
         assert!(Rule::NonNegative.check_integer("n", 0).is_ok());
         assert_eq!(Rule::Open(0.0, 2.0).check_integer("n", 2), Err("0 < n < 2".into()));
         assert!(Rule::Closed(0.0, 2.0).check_integer("n", 2).is_ok());
-        let modes = Choices { type_name: "M", items: &[(0, "off"), (2, "on")] };
+        const MODES: Choices = Choices { type_name: "M", items: &[(0, "off"), (2, "on")] };
+        let modes = MODES;
         assert_eq!((modes.min(), modes.max()), (0, 2));
-        assert!(Rule::Choice(&modes).check_integer("m", 1).is_err(), "between the codes is not a code");
+        assert!(Rule::Choice(&MODES).check_integer("m", 1).is_err(), "between the codes is not a code");
     }
 
     #[test]
