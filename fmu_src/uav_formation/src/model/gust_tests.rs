@@ -187,43 +187,129 @@ fn single_uav_in_light_gusts_holds_airspeed_and_altitude_in_the_mean() {
     assert!(sv > 0.01 && sh > 0.01, "the gusts do disturb the aircraft");
 }
 
+/// Mean and standard error of the time average of `x` (one sample per second) by batch means:
+/// `batches` consecutive batches, each much longer than the correlation time of `x`, are
+/// nearly independent, so the spread of their means measures the variance of the average.
+fn batch_mean_and_error(x: &[f64], batches: usize) -> (f64, f64) {
+    let len = x.len() / batches;
+    let means: Vec<f64> = (0..batches).map(|b| x[b * len..(b + 1) * len].iter().sum::<f64>() / len as f64).collect();
+    let (m, s) = mean_std(&means);
+    // mean_std divides by the count; the unbiased batch variance divides by (batches - 1).
+    (m, s * (batches as f64 / (batches as f64 - 1.0)).sqrt() / (batches as f64).sqrt())
+}
+
 /// The paper's scenario in light gusts: 4 UAVs, UAV 3 lost at 300 s, no adaptation. The
-/// survivors' mean airspeed over the last 200 s of 900 s sits at the analytic post-loss speed
-/// V* = 11.5432088567 m/s within the tolerance below.
+/// survivors settle at the post-loss equilibrium, not at V0, despite the gusts.
 ///
-/// Tolerance: as for the single UAV, a 200 s mean of an airspeed that follows the longitudinal
-/// gust at most has the standard error sigma_u sqrt(2 / (a_u T)) = 0.43 m/s for one UAV, and the
-/// three survivors' gusts are independent, so their mean has 1/sqrt(3) of it: 0.25 m/s; 4 of
-/// them, 1.0 m/s, is the bound for the survivors' mean, and each survivor must be within 4 of its
-/// own (1.7 m/s). This is a bound, not an estimate: the printout shows the loops keep the error
-/// far below it.
+/// 1. Exactly: the survivors' mean interaction is x* = (D3 - D2)/3 at every communication point
+///    after the re-linking, gusts or not. Summing xt_i over the agents cancels every measured
+///    shift (docs/derivation.md section 1), so the sum depends on the copies alone; only rounding
+///    is left: four wrapped differences of numbers below 2 pi, each within 2 ulp(2 pi) = 1.8e-15,
+///    give < 1e-14 (measured 2.9e-16). A formation that ignored the loss (kept its copies
+///    consistent, or never re-linked) would show 0 here instead of x* = -0.075 rad.
+///
+/// 2. Statistically: the survivors' mean airspeed, averaged over (500 s, 1300 s] (past the
+///    transient, 7e-4 m/s at 500 s without gusts), is nearer V* than V0, with the whole 4-standard-
+///    error interval on V*'s side of their midpoint: |mean - V*| + 4 SE < |V0 - V*| / 2 = 0.228 m/s.
+///    SE is measured by 16 batch means of 50 s: the survivors' mean airspeed decorrelates within
+///    ~6 s (measured integrated autocorrelation time 2-6 s: its sum over the agents is pinned by
+///    (1), so the slow gust that moves each UAV's phase cancels in it). Measured (seed 1): the
+///    mean is V* -0.058 m/s, SE 0.018 m/s, criterion 0.132; seeds 2-6: V* -0.044..-0.078 m/s,
+///    SE 0.012..0.028, criterion <= 0.18. A formation that does not re-link after the loss flies
+///    at V0 (measured 11.77 m/s, with the same offsets) and fails it, as it fails (1).
+///
+///    Why not 4 SE about V* itself: two systematic offsets of 0.1-0.25 m/s each, opposite in
+///    sign, shift the mean (seeds 1-6, 400 s windows: mean - V* = -0.05..-0.11 m/s). The gusts
+///    spread the interactions about x* < 0, where atan is convex, which raises the mean command
+///    by +0.08..+0.19 m/s; and the throttle saturates ~20 % of the time (the Zagi trims at 0.93),
+///    so the airspeed falls short of the command by 0.13..0.26 m/s. The criterion above allows
+///    an offset of up to 0.228 - 4 SE = 0.15 m/s and still rejects V0.
+///
+///    A single UAV's mean cannot separate V* from V0 in this time: each survivor's airspeed
+///    carries the mean of its own gust (the phase layer equalises ground speeds, not airspeeds),
+///    whose standard error over T = 800 s is sigma_u sqrt(2 / (a_u T)) = 0.22 m/s.
 #[test]
 fn formation_in_light_gusts_settles_at_the_post_loss_speed() {
     let p = params(GustIntensity::Light, 1, 3);
-    let v_star = 11.5432088567;
-    let d = Dryden::of(GustIntensity::Light, p.v0).expect("on");
-    let t_avg = 200.0;
-    let (t_end, window) = (900.0, 900.0 - t_avg);
-    let mut sim = start(p);
-    let mut samples: Vec<Vec<f64>> = Vec::new();
+    let x_star = (p.pattern[2] - p.pattern[1]) / 3.0;
+    let v_star = p.v0 + p.v_f * std::f64::consts::FRAC_2_PI * (p.k_theta * x_star).atan();
+    assert!((v_star - 11.5432088567).abs() < 1e-10);
+    let (t_loss, t_skip, t_end) = (p.loss_time, 500.0, 1300.0);
+    let mut sim = start(p.clone());
+    let (mut mean_airspeed, mut worst_identity) = (Vec::new(), 0.0_f64);
     run_to(&mut sim, t_end, |s| {
-        if s.time() > window {
-            samples.push(s.outputs().uavs.iter().filter(|u| u.alive).map(|u| u.aircraft.motion.airspeed).collect());
+        let alive: Vec<_> = s.outputs().uavs.iter().filter(|u| u.alive).collect();
+        if s.time() > t_loss {
+            assert_eq!(alive.len(), 3);
+            let mean_xt = alive.iter().map(|u| u.interaction).sum::<f64>() / 3.0;
+            worst_identity = worst_identity.max((mean_xt - x_star).abs());
+        }
+        if s.time() > t_skip {
+            mean_airspeed.push(alive.iter().map(|u| u.aircraft.motion.airspeed).sum::<f64>() / 3.0);
         }
     });
-    let n_alive = samples[0].len();
-    assert_eq!(n_alive, 3);
-    let per_uav: Vec<(f64, f64)> =
-        (0..n_alive).map(|i| mean_std(&samples.iter().map(|s| s[i]).collect::<Vec<_>>())).collect();
-    let overall = per_uav.iter().map(|(m, _)| m).sum::<f64>() / n_alive as f64;
-    let se_one = d.sigma.x * (2.0 / (d.rates().x * t_avg)).sqrt();
-    let tol_mean = 4.0 * se_one / (n_alive as f64).sqrt();
+    let (mean, se) = batch_mean_and_error(&mean_airspeed, 16);
+    let separation = (p.v0 - v_star).abs();
     eprintln!(
-        "formation, light gusts, loss of UAV 3: survivors (mean, std) over the last {t_avg} s {per_uav:.4?}; \
-         mean {overall:.4} vs V* {v_star} (err {:+.4}, tol {tol_mean:.3}; each tol {:.3})",
-        overall - v_star,
-        4.0 * se_one
+        "formation, light gusts, loss of UAV 3: max |mean xt - x*| {worst_identity:.2e}; survivors' mean airspeed \
+         over ({t_skip}, {t_end}] s {mean:.4} (V* {v_star:.4}, err {:+.4}; V0 {}), SE {se:.4}; \
+         criterion |err| + 4 SE = {:.4} < {:.4}",
+        mean - v_star,
+        p.v0,
+        (mean - v_star).abs() + 4.0 * se,
+        separation / 2.0
     );
-    assert!((overall - v_star).abs() < tol_mean, "survivors' mean airspeed {overall}");
-    assert!(per_uav.iter().all(|(m, _)| (m - v_star).abs() < 4.0 * se_one), "{per_uav:?}");
+    assert!(worst_identity < 1e-14, "the survivors' mean interaction left x*: {worst_identity}");
+    assert!(
+        (mean - v_star).abs() + 4.0 * se < separation / 2.0,
+        "survivors' mean airspeed {mean} (SE {se}) is not separated from V0 = {} towards V* = {v_star}",
+        p.v0
+    );
+}
+
+/// Moderate turbulence (table 4.1: sigma_u = sigma_v = 2.12 m/s, sigma_w = 1.4 m/s) as the
+/// formation drives it: the gust velocities of four UAVs, from their filter states every second
+/// over 3500 s (after 100 s, 6 correlation times of u, for the filters to reach their stationary
+/// spread), have the table's standard deviations and zero means.
+///
+/// Tolerance: the relative standard error of a sample std over a record of length T is
+/// sqrt(1 / (2 a T)) (Dryden u: int rho^2 = 1/a; v and w have 5/(8 a), we take the larger), and
+/// the four UAVs are independent (each draws its own samples), so pooling them divides it by 2:
+/// 2.4 % for u and v, 1.2 % for w. The mean's standard error is sigma sqrt(2 / (a T)) / 2. Four
+/// standard errors: 9.8 % on sigma_u, 4.9 % on sigma_w, which tells the moderate row from the
+/// light one (half of it) many times over, and catches a noise scaled with the wrong power of dt.
+#[test]
+fn moderate_gusts_have_the_table_4_1_statistics() {
+    let p = FormationParams { lost_uav: 0, ..params(GustIntensity::Moderate, 3, 0) };
+    let dryden = Dryden::of(GustIntensity::Moderate, p.v0).expect("on");
+    let (t_skip, t_end) = (100.0, 3600.0);
+    let mut sim = start(p);
+    let mut samples: Vec<Vec<f64>> = vec![Vec::new(); 3];
+    run_to(&mut sim, t_end, |s| {
+        let Simulation::SixDof(f) = s else { panic!("six_dof") };
+        if s.time() > t_skip {
+            for x in &f.state().aircraft {
+                let g = dryden.velocity(&x.gusts);
+                for (k, samples) in samples.iter_mut().enumerate() {
+                    samples.push(g[k]);
+                }
+            }
+        }
+    });
+    let t = t_end - t_skip;
+    let uavs = 4.0_f64;
+    for (k, (name, sigma)) in [("u", 2.12), ("v", 2.12), ("w", 1.4)].into_iter().enumerate() {
+        assert_eq!(dryden.sigma[k], sigma, "table 4.1, moderate, {name}");
+        let a = dryden.rates()[k];
+        let (mean, std) = mean_std(&samples[k]);
+        let tol_std = 4.0 * (1.0 / (2.0 * a * t)).sqrt() / uavs.sqrt();
+        let tol_mean = 4.0 * sigma * (2.0 / (a * t)).sqrt() / uavs.sqrt();
+        eprintln!(
+            "moderate gusts, {name}: std {std:.4} m/s vs sigma {sigma} (rel err {:+.4}, tol {tol_std:.4}); \
+             mean {mean:+.4} (tol {tol_mean:.4})",
+            std / sigma - 1.0
+        );
+        assert!((std / sigma - 1.0).abs() < tol_std, "{name}: std {std} vs sigma {sigma}");
+        assert!(mean.abs() < tol_mean, "{name}: mean {mean}");
+    }
 }
