@@ -70,7 +70,7 @@ pub fn adaptation_rate(p: &FormationParams, error: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::f64::consts::PI;
+    use std::f64::consts::{PI, TAU};
 
     #[test]
     fn shift_is_wrapped_and_directional() {
@@ -78,13 +78,108 @@ mod tests {
         assert!((shift(-1.0, 0.1, -0.1) - 0.2).abs() < 1e-12);
     }
 
+    /// Rounding of a few additions of numbers below 2 pi: each is within ulp(2 pi) = 8.9e-16,
+    /// and no quantity below takes more than five of them.
+    const ROUNDING: f64 = 5e-15;
+
+    fn close(name: &str, value: f64, expected: f64) {
+        assert!((value - expected).abs() < ROUNDING, "{name} = {value}, expected {expected}");
+    }
+
+    /// Agent 2 of the paper's chain uses atan(k (-p12 + p23 + D1 - D2)): en_2 = p23 - dn_2 with
+    /// dn_2 = D2 and ep_2 = p12 - dp_2 with dp_2 = D1. The numbers make en and ep of opposite
+    /// signs and the interaction non-zero, so a sign flip in either error, in the interaction or
+    /// in a shift changes the result.
     #[test]
     fn interaction_matches_the_paper_for_a_middle_agent() {
-        // Paper: agent 2 uses atan(k (-p12 + p23 + D1 - D2)).
         let p = FormationParams::defaults(4);
-        let copies = DesiredCopies { next: 0.7, prev: 0.5 };
-        let c = coordinate(&p, 1.0, Some(1.9), Some(0.3), &copies);
-        let expected = (0.9 - 0.7) - (0.7 - 0.5);
-        assert!((c.interaction - expected).abs() < 1e-12);
+        let (phi_pred, phi, phi_succ) = (0.3, 1.0, 1.9); // p12 = 0.7, p23 = 0.9
+        let copies = DesiredCopies { next: 0.6, prev: 0.75 }; // dn_2 = D2, dp_2 = D1
+        let c = coordinate(&p, phi, Some(phi_succ), Some(phi_pred), &copies);
+        let (p12, p23) = (phi - phi_pred, phi_succ - phi);
+        close("shift_next", c.shift_next.expect("successor"), p23);
+        close("error_next", c.error_next.expect("successor"), p23 - 0.6); // +0.3
+        close("error_prev", c.error_prev.expect("predecessor"), p12 - 0.75); // -0.05
+        let expected = -p12 + p23 + 0.75 - 0.6; // +0.35
+        close("interaction", c.interaction, expected);
+        assert!(expected > 0.3, "a non-trivial interaction: {expected}");
+        close("speed_cmd", c.speed_cmd, 12.0 + 2.0 * FRAC_2_PI * (5.0 * expected).atan());
+    }
+
+    /// The ends of the chain: a missing neighbour contributes nothing (model.md section 1).
+    #[test]
+    fn an_end_agent_has_one_error() {
+        let p = FormationParams::defaults(4);
+        let copies = DesiredCopies { next: 0.6, prev: 0.75 };
+        let first = coordinate(&p, 1.0, Some(1.9), None, &copies);
+        assert_eq!(first.error_prev, None);
+        close("first interaction", first.interaction, 0.9 - 0.6);
+        let last = coordinate(&p, 1.0, None, Some(0.3), &copies);
+        assert_eq!((last.shift_next, last.error_next), (None, None));
+        close("last interaction", last.interaction, -(0.7 - 0.75));
+    }
+
+    /// Counter-clockwise (lambda = -1): the shift is measured the other way round,
+    /// p = wrap2pi(-(phi_j - phi_i)), so a successor at a smaller angle is ahead.
+    #[test]
+    fn counter_clockwise_shifts_are_mirrored() {
+        let p = FormationParams { orbit_direction: -1, ..FormationParams::defaults(4) };
+        let copies = DesiredCopies { next: 0.6, prev: 0.75 };
+        let c = coordinate(&p, 1.0, Some(0.1), Some(1.7), &copies); // p23 = 0.9, p12 = 0.7
+        close("shift_next", c.shift_next.expect("successor"), 0.9);
+        close("error_next", c.error_next.expect("successor"), 0.3);
+        close("error_prev", c.error_prev.expect("predecessor"), -0.05);
+        // The same positions with lambda = +1 give the complementary shift 2 pi - 0.9.
+        let cw = coordinate(&FormationParams::defaults(4), 1.0, Some(0.1), Some(1.7), &copies);
+        close("clockwise shift_next", cw.shift_next.expect("successor"), TAU - 0.9);
+    }
+
+    /// Errors wrap into (-pi, pi]: a shift just past 2 pi from its copy is a small error.
+    #[test]
+    fn errors_are_wrapped() {
+        let p = FormationParams::defaults(4);
+        let copies = DesiredCopies { next: 0.1, prev: 6.2 };
+        let c = coordinate(&p, 0.0, Some(6.25), Some(-0.05), &copies); // p = 6.25 and 0.05
+        close("error_next", c.error_next.expect("successor"), 6.25 - 0.1 - TAU); // -0.133
+        close("error_prev", c.error_prev.expect("predecessor"), 0.05 - 6.2 + TAU); // +0.133
+    }
+
+    /// phi = atan2(e - c_e, n - c_n) and d = |(n, e) - c| about a target away from the origin
+    /// (a 3-4-5 triangle: exact distance; the angle to rounding).
+    #[test]
+    fn orbit_angle_is_measured_about_the_target() {
+        let (phi, d) = orbit_angle(130.0, 180.0, (100.0, 140.0));
+        assert_eq!(d, 50.0);
+        close("phi", phi, (4.0_f64 / 3.0).atan());
+        let (phi, d) = orbit_angle(70.0, 100.0, (100.0, 140.0)); // south-west of it
+        assert_eq!(d, 50.0);
+        close("phi", phi, (4.0_f64 / 3.0).atan() - PI);
+    }
+
+    /// V_c = clamp(V0 + v_f (2/pi) atan(k_theta xt), V_min, V_max): the law and both limits.
+    #[test]
+    fn speed_command_follows_the_law_and_its_limits() {
+        let p = FormationParams { v_min: 11.0, v_max: 13.0, ..FormationParams::defaults(4) };
+        for xt in [-0.2, -0.01, 0.0, 0.03, 0.1] {
+            close("V_c", speed_command(&p, xt), 12.0 + 2.0 * FRAC_2_PI * (5.0 * xt).atan());
+        }
+        assert_eq!(speed_command(&p, 2.0), 13.0, "12 + 1.27 atan(10) = 13.87 is clamped to V_max");
+        assert_eq!(speed_command(&p, -2.0), 11.0, "clamped to V_min");
+        let other = FormationParams { v0: 11.5, v_f: 1.0, k_theta: 3.0, ..p };
+        close("V_c", speed_command(&other, 0.2), 11.5 + FRAC_2_PI * (0.6_f64).atan());
+    }
+
+    /// Paper eq. 4: dd/dt = a_s f_sigm(tau_p e), atan (a_s = 2/pi) or tanh (a_s = 1); odd in e.
+    #[test]
+    fn adaptation_rate_is_eq_4() {
+        use crate::model::params::Sigmoid;
+        let atan = FormationParams { tau_p: 0.2, ..FormationParams::defaults(4) };
+        let tanh = FormationParams { sigmoid: Sigmoid::Tanh, a_s: 1.0, ..atan.clone() };
+        for e in [-2.5, -0.3, 0.0, 0.4, 3.0] {
+            close("atan", adaptation_rate(&atan, e), FRAC_2_PI * (0.2 * e).atan());
+            close("tanh", adaptation_rate(&tanh, e), (0.2 * e).tanh());
+        }
+        // The two laws differ: at tau_p e = 0.6, tanh 0.537 vs (2/pi) atan 0.344.
+        assert!(adaptation_rate(&tanh, 3.0) - adaptation_rate(&atan, 3.0) > 0.19);
     }
 }
