@@ -135,6 +135,104 @@ impl Aircraft for KinematicAircraft {
 mod tests {
     use super::*;
     use crate::model::integrator::rk4_step;
+    use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+
+    fn state(airspeed: f64, chi: f64) -> KinematicState {
+        KinematicState { north: 10.0, east: -20.0, altitude: 100.0, airspeed, chi }
+    }
+
+    fn command(course: f64, altitude: f64, curvature: f64) -> Commands {
+        Commands { airspeed: 12.0, course, altitude, curvature }
+    }
+
+    /// Relative rounding of a product or quotient of a few factors (a few ulps).
+    fn close(name: &str, value: f64, expected: f64) {
+        assert!(
+            (value - expected).abs() <= 4.0 * f64::EPSILON * expected.abs().max(1.0),
+            "{name} {value} vs {expected}"
+        );
+    }
+
+    /// The course rate is b_chi wrap(chi_c - chi) + curvature V_g, clamped at the coordinated-turn
+    /// rate of a 45 degree bank, g tan(45 deg) / V = g / V (eq. 9.14); the limit scales with 1/V.
+    #[test]
+    fn course_rate_is_limited_by_the_45_degree_bank() {
+        let ac = KinematicAircraft::default();
+        let calm = Wind::default();
+        let rate = |x: &KinematicState, cmd: &Commands| ac.derivative(x, cmd, &calm, &GustNoise::ZERO).chi;
+        for v in [12.0, 8.0, 14.0] {
+            let x = state(v, 0.3);
+            // A 90 degree course error asks b_chi pi/2 = 1.57 rad/s, more than g / V <= 1.23 rad/s.
+            close("left limit", rate(&x, &command(0.3 + FRAC_PI_2, 100.0, 0.0)), GRAVITY / v);
+            close("right limit", rate(&x, &command(0.3 - FRAC_PI_2, 100.0, 0.0)), -GRAVITY / v);
+        }
+        // Below the limit: 0.1 rad of course error plus the orbit's feed-forward 0.01 1/m x 12 m/s.
+        close("unsaturated", rate(&state(12.0, 0.3), &command(0.4, 100.0, 0.01)), 0.1 + 0.12);
+        // The error is wrapped: a command 2 pi away is no error at all.
+        close("wrapped", rate(&state(12.0, 0.3), &command(0.3 + 2.0 * PI, 100.0, 0.0)), 0.0);
+    }
+
+    /// The climb rate is b_h (h_c - h), clamped to +-2.5 m/s; a downward wind w_d subtracts from
+    /// it (h' = -p_d'), and leaves the horizontal motion alone.
+    #[test]
+    fn climb_is_limited_and_wind_down_adds_to_the_altitude_rate() {
+        let ac = KinematicAircraft::default();
+        let calm = Wind::default();
+        let h_rate =
+            |cmd: &Commands, wind: &Wind| ac.derivative(&state(12.0, 0.3), cmd, wind, &GustNoise::ZERO).altitude;
+        assert_eq!(h_rate(&command(0.3, 150.0, 0.0), &calm), 2.5, "0.5 x 50 m = 25 m/s clamped");
+        assert_eq!(h_rate(&command(0.3, 50.0, 0.0), &calm), -2.5);
+        assert_eq!(h_rate(&command(0.3, 102.0, 0.0), &calm), 1.0, "0.5 x 2 m");
+        let down = Wind { north: 0.0, east: 0.0, down: 0.7 };
+        close("sinking air", h_rate(&command(0.3, 100.0, 0.0), &down), -0.7);
+        close("climb limit and sinking air", h_rate(&command(0.3, 150.0, 0.0), &down), 2.5 - 0.7);
+        let (a, b) = (
+            ac.derivative(&state(12.0, 0.3), &command(0.5, 100.0, 0.01), &calm, &GustNoise::ZERO),
+            ac.derivative(&state(12.0, 0.3), &command(0.5, 100.0, 0.01), &down, &GustNoise::ZERO),
+        );
+        assert_eq!((a.north, a.east, a.airspeed, a.chi), (b.north, b.east, b.airspeed, b.chi));
+    }
+
+    /// Ground velocity = air velocity + wind (model.md 5.1): position rates, ground speed and
+    /// course; the course-rate feed-forward uses the ground speed.
+    #[test]
+    fn ground_velocity_is_air_velocity_plus_wind() {
+        let ac = KinematicAircraft::default();
+        let wind = Wind { north: 0.0, east: 5.0, down: 0.0 };
+        let x = state(12.0, 0.0); // air velocity (12, 0), ground velocity (12, 5): 13 m/s
+        let d = ac.derivative(&x, &command(0.0, 100.0, 0.01), &wind, &GustNoise::ZERO);
+        assert_eq!((d.north, d.east), (12.0, 5.0));
+        let k = ac.kinematics(&x, &wind);
+        assert_eq!(k.groundspeed, 13.0);
+        assert_eq!(k.airspeed, 12.0);
+        close("course", k.course, (5.0_f64 / 12.0).atan());
+        close("feed-forward on the ground speed", d.chi, 0.01 * 13.0);
+        let slanted = state(10.0, 2.0);
+        let wind = Wind { north: -3.0, east: 1.5, down: 0.0 };
+        let d = ac.derivative(&slanted, &command(2.0, 100.0, 0.0), &wind, &GustNoise::ZERO);
+        close("north rate", d.north, 10.0 * 2.0_f64.cos() - 3.0);
+        close("east rate", d.east, 10.0 * 2.0_f64.sin() + 1.5);
+        close("ground speed", ac.kinematics(&slanted, &wind).groundspeed, d.north.hypot(d.east));
+    }
+
+    /// The reported attitude: roll = atan(V chi' / g) (the coordinated-turn bank), pitch =
+    /// asin(climb / V) (the flight-path angle), heading = wrap(chi); no actuators.
+    #[test]
+    fn reported_attitude_is_the_coordinated_turn_and_the_flight_path_angle() {
+        let ac = KinematicAircraft::default();
+        let calm = Wind::default();
+        // At the bank limit and the climb limit: roll = atan(tan 45 deg) = 45 deg, pitch = asin(2.5/12).
+        let x = state(12.0, 7.0);
+        let r = ac.report(&x, &command(7.0 + FRAC_PI_2, 150.0, 0.0), &calm);
+        close("roll at the bank limit", r.roll, FRAC_PI_4);
+        close("pitch at the climb limit", r.pitch, (2.5_f64 / 12.0).asin());
+        close("heading", r.heading, 7.0 - 2.0 * PI);
+        assert_eq!((r.throttle, r.elevator, r.aileron), (0.0, 0.0, 0.0));
+        // Below the limits: chi' = 0.1 + 0.12 rad/s, climb 0.5 x (-3 m) = -1.5 m/s.
+        let r = ac.report(&state(12.0, 0.3), &command(0.4, 97.0, 0.01), &calm);
+        close("roll", r.roll, (12.0 * 0.22 / GRAVITY).atan());
+        close("pitch", r.pitch, (-1.5_f64 / 12.0).asin());
+    }
 
     /// Steady orbit of one aircraft under the vector field: with the curvature feed-forward the
     /// equilibrium radius is exactly rho (V/d - V/rho = b_chi atan(k (d - rho)/rho) has d = rho).
