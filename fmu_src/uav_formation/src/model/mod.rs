@@ -21,3 +21,6 @@ mod six_dof_tests;
 
 #[cfg(test)]
 mod gust_tests;
+
+#[cfg(test)]
+mod behaviour_tests;

@@ -90,10 +90,36 @@ fn adaptation_after_the_loss_restores_v0() {
     assert!((u[1].desired_next - FormationParams::defaults(4).pattern[1]).abs() > 1e-3);
 }
 
+/// tanh (a_s = 1) instead of atan (a_s = 2/pi) in eq. 4: both restore V0, along different paths.
+/// For 0 < x = tau_p e <= 0.1 pi (errors within pi) atan(x) > tanh(x) > (2/pi) atan(x): the
+/// first two agree to x^5 / 15 (atan = x - x^3/3 + x^5/5 - ..., tanh = x - x^3/3 + 2 x^5/15 - ...),
+/// the last is 36 % slower. So 20 s after the loss UAV 2's copy dn_2 has moved from D2 by less
+/// with tanh than with atan at a_s = 1, and by more than with the default atan at a_s = 2/pi.
+/// Each gap must exceed the runs' integration error by far: estimated by halving the step (RK4:
+/// err(h) = |x_h - x_(h/2)| 16/15), measured 2.9e-14 rad; the gaps are 8.0e-6 and 0.23 rad
+/// (dn_2 moved by 1.344677, 1.344669 and 1.119034 rad). Asserted: each gap above 1e6 times the
+/// integration error, so a tanh that were atan, or an a_s that were ignored, fails.
 #[test]
-fn tanh_sigmoid_also_restores_v0() {
-    let p = FormationParams { sigmoid: Sigmoid::Tanh, a_s: 1.0, ..params(AdaptationMode::AfterLoss, 3) };
-    for v in alive_speeds(&run(p, 900.0)) {
+fn tanh_sigmoid_restores_v0_along_another_path() {
+    let atan = params(AdaptationMode::AfterLoss, 3);
+    let tanh = FormationParams { sigmoid: Sigmoid::Tanh, a_s: 1.0, ..atan.clone() };
+    let atan_1 = FormationParams { a_s: 1.0, ..atan.clone() };
+    let d2 = atan.pattern[1];
+    let mut error: f64 = f64::EPSILON;
+    let mut moved = |p: &FormationParams| {
+        let at = |h: f64| run(FormationParams { step_size: h, ..p.clone() }, 320.0).outputs().uavs[1].desired_next;
+        let (x_h, x_half) = (at(p.step_size), at(0.5 * p.step_size));
+        error = error.max((x_h - x_half).abs() * 16.0 / 15.0);
+        x_h - d2
+    };
+    let (m_atan_1, m_tanh, m_atan) = (moved(&atan_1), moved(&tanh), moved(&atan));
+    eprintln!(
+        "dn_2 - D2 at 320 s: atan (a_s 1) {m_atan_1:+.6}, tanh (a_s 1) {m_tanh:+.6}, atan (a_s 2/pi) {m_atan:+.6}; \
+         integration error {error:.2e}"
+    );
+    assert!(m_atan_1 - m_tanh > 1e6 * error, "tanh is not atan: {m_atan_1} vs {m_tanh}");
+    assert!(m_tanh - m_atan > 1e6 * error, "a_s = 1 tanh outpaces a_s = 2/pi atan: {m_tanh} vs {m_atan}");
+    for v in alive_speeds(&run(tanh, 900.0)) {
         assert!((v - 12.0).abs() < 1e-9, "speed {v}");
     }
 }
@@ -202,6 +228,10 @@ fn formation_integration_is_fourth_order() {
     assert!((ratio / 16.0 - 1.0).abs() < 0.2, "ratio {ratio}");
 }
 
+/// 6 UAVs, default pattern 2 pi / 6. The 6-agent chain's slowest Laplacian eigenvalue is
+/// 2 - 2 cos(pi / 6) = 0.268, so once linear the errors decay at 0.268 sigma = 0.0171 1/s
+/// (measured 0.0174 from 600 s to 900 s): from 600 s they must fall by exp(-0.8 0.0171 300) at
+/// least (the 0.8 allows twice the largest slowdown the aircraft lags cause, six_dof_tests.rs).
 #[test]
 fn other_formation_sizes_converge_to_the_even_pattern() {
     let p = FormationParams {
@@ -211,8 +241,16 @@ fn other_formation_sizes_converge_to_the_even_pattern() {
         ..FormationParams::defaults(6)
     };
     assert!(p.pattern.iter().all(|&d| (d - std::f64::consts::TAU / 6.0).abs() < 1e-15));
-    let sim = run(p, 900.0);
-    assert!(max_error(&sim) < 1e-3, "6 UAVs: {}", max_error(&sim));
+    let rate = (2.0 - 2.0 * (std::f64::consts::PI / 6.0).cos()) * p.v_f * FRAC_2_PI * p.k_theta / p.rho;
+    let mut sim = run(p, 600.0);
+    let e600 = max_error(&sim);
+    for k in 1201..=1800 {
+        sim.advance(f64::from(k) * 0.5, Environment::default());
+    }
+    let bound = e600 * (-0.8 * rate * 300.0).exp();
+    eprintln!("6 UAVs: max |error| {e600:.2e} at 600 s, {:.2e} at 900 s (bound {bound:.2e})", max_error(&sim));
+    assert!(e600 < 1e-2, "linear by 600 s: {e600}");
+    assert!(max_error(&sim) < bound, "6 UAVs: {}", max_error(&sim));
 }
 
 /// A lost UAV's outputs freeze at its state at the moment of the loss (which its neighbours keep
