@@ -51,4 +51,30 @@ mod tests {
         assert_eq!(n[0].pred, Some(2));
         assert_eq!(neighbours(Topology::Ring, &[false, true])[1], Neighbours::default());
     }
+
+    /// Losing the first member of a ring re-links the last to the second (4 -> 2); of a chain,
+    /// the second becomes its head. The lost member keeps no neighbours.
+    #[test]
+    fn losing_the_first_member_relinks_around_it() {
+        let ring = neighbours(Topology::Ring, &[false, true, true, true]);
+        assert_eq!(ring[3], Neighbours { succ: Some(1), pred: Some(2) });
+        assert_eq!(ring[1], Neighbours { succ: Some(2), pred: Some(3) });
+        assert_eq!(ring[0], Neighbours::default());
+        let chain = neighbours(Topology::Chain, &[false, true, true, true]);
+        assert_eq!(chain[1], Neighbours { succ: Some(2), pred: None });
+        assert_eq!(chain[3], Neighbours { succ: None, pred: Some(2) });
+    }
+
+    /// A full ring of 2: each member is the other's successor and predecessor (two links between
+    /// the same agents); a lone member has none, in either topology.
+    #[test]
+    fn the_smallest_graphs() {
+        let two = neighbours(Topology::Ring, &[true, true]);
+        assert_eq!(two, vec![Neighbours { succ: Some(1), pred: Some(1) }, Neighbours { succ: Some(0), pred: Some(0) }]);
+        let chain = neighbours(Topology::Chain, &[true, true]);
+        assert_eq!(chain, vec![Neighbours { succ: Some(1), pred: None }, Neighbours { succ: None, pred: Some(0) }]);
+        for topology in [Topology::Chain, Topology::Ring] {
+            assert_eq!(neighbours(topology, &[false, true, false]), vec![Neighbours::default(); 3]);
+        }
+    }
 }
