@@ -151,7 +151,7 @@ fn counter_clockwise_formation_is_the_mirror_image_of_the_clockwise_one() {
         }
     }
     // Rounding differences (sin/cos of negated arguments, rem_euclid of negated angles) are a few
-    // ulp per step and are damped by the stable formation: measured 2e-12 m.
+    // ulp per step and are damped by the stable formation: measured 2.9e-13.
     eprintln!("mirror: largest difference {worst_mirror:.2e}");
     assert!(worst_mirror < 1e-9, "counter-clockwise is not the mirror image: {worst_mirror}");
     // Errors at 900 s: the 4-chain decays at (2 - sqrt 2) sigma from ~1e-4 rad at 400 s
@@ -490,7 +490,7 @@ fn two_uavs_converge_and_one_survivor_flies_v0() {
 /// The model is invariant under translation: with the target at c and every start shifted by c,
 /// the run is the original one shifted by c (orbit angles, errors and speeds equal, positions
 /// moved by c), to rounding: positions near 400 m instead of 100 m carry 4 times larger rounding,
-/// damped by the stable formation (measured 1e-12 m). And the UAVs orbit c at radius rho.
+/// damped by the stable formation (measured 6.0e-12 m). And the UAVs orbit c at radius rho.
 #[test]
 fn the_formation_orbits_a_target_away_from_the_origin() {
     let c = (300.0, -200.0);
