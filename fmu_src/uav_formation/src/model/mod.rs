@@ -25,3 +25,6 @@ mod gust_tests;
 
 #[cfg(test)]
 mod moving_target_tests;
+
+#[cfg(test)]
+mod behaviour_tests;
