@@ -80,12 +80,7 @@ fn speed_error(sim: &Simulation, v: f64) -> f64 {
 }
 
 fn max_error(sim: &Simulation) -> f64 {
-    sim.outputs()
-        .uavs
-        .iter()
-        .filter(|u| u.alive)
-        .map(|u| u.error_next.abs().max(u.error_prev.abs()))
-        .fold(0.0, f64::max)
+    sim.outputs().max_error()
 }
 
 fn radius_error(sim: &Simulation, rho: f64) -> f64 {

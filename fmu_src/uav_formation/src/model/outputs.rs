@@ -36,3 +36,10 @@ pub struct FormationOutputs {
     pub formation_speed: f64,
     pub alive_count: i32,
 }
+
+impl FormationOutputs {
+    /// The largest phase-shift error |en| or |ep| of the alive agents (0 when none is left).
+    pub fn max_error(&self) -> f64 {
+        self.uavs.iter().filter(|u| u.alive).map(|u| u.error_next.abs().max(u.error_prev.abs())).fold(0.0, f64::max)
+    }
+}

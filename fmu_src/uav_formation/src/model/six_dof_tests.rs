@@ -371,12 +371,7 @@ fn max_speed_error(sim: &Simulation, v: f64) -> f64 {
 }
 
 fn max_phase_error(sim: &Simulation) -> f64 {
-    sim.outputs()
-        .uavs
-        .iter()
-        .filter(|u| u.alive)
-        .map(|u| u.error_next.abs().max(u.error_prev.abs()))
-        .fold(0.0, f64::max)
+    sim.outputs().max_error()
 }
 
 /// sigma = v_f (2/pi) k_theta / rho (docs/derivation.md section 3): the unit of the linearized

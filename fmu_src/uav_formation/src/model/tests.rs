@@ -37,12 +37,7 @@ fn alive_speeds(sim: &Simulation) -> Vec<f64> {
 }
 
 fn max_error(sim: &Simulation) -> f64 {
-    sim.outputs()
-        .uavs
-        .iter()
-        .filter(|u| u.alive)
-        .map(|u| u.error_next.abs().max(u.error_prev.abs()))
-        .fold(0.0, f64::max)
+    sim.outputs().max_error()
 }
 
 /// The kinematic model: these tolerances are its (six_dof_tests.rs has the 6-DOF ones).
