@@ -21,7 +21,7 @@ import math
 import tempfile
 from pathlib import Path
 
-from dask.distributed import Client, LocalCluster, get_worker
+from dask.distributed import Client, LocalCluster, get_worker, progress
 
 from choices import choice_codes, parse_choice
 
@@ -72,9 +72,15 @@ def grid(**axes) -> list[dict]:
     return [dict(zip(names, values)) for values in itertools.product(*(axes[k] for k in names))]
 
 
-def run_sweep(client: Client, fmu_bytes: bytes, points: list[dict], stop_time=900.0, step=0.1) -> list[dict]:
+def run_sweep(client: Client, fmu_bytes: bytes, points: list[dict], stop_time=900.0, step=0.1,
+              show_progress=False) -> list[dict]:
+    """Every point on the cluster; the rows come back in the order of `points`. With
+    `show_progress`, Dask's progress bar shows the runs as they finish."""
     fmu_future = client.scatter(fmu_bytes, broadcast=True)
     futures = [client.submit(simulate_point, fmu_future, p, stop_time, step, pure=False) for p in points]
+    if show_progress:
+        progress(futures)
+        print()
     return client.gather(futures)
 
 
@@ -107,7 +113,7 @@ def main():
         client = Client(LocalCluster(threads_per_worker=1, dashboard_address=None))
     with client:
         print(f"{len(points)} runs on {client}")
-        rows = run_sweep(client, fmu_bytes, points, stop_time=args.stop_time)
+        rows = run_sweep(client, fmu_bytes, points, stop_time=args.stop_time, show_progress=True)
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     with open(args.out, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0]))
