@@ -9,7 +9,7 @@
 
 use clap::Parser;
 use fmi_export::Model;
-use model_description::{guid_of, index_html, model_description};
+use model_description::{guid_of, index_html_with, model_description};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -199,13 +199,16 @@ fn build<M: Model>(opts: &Options) -> Result<PathBuf, String> {
     let table = fmi_export::variables::Table::<M>::of(structure);
     table.check().map_err(|e| format!("{}: variable table: {e}", info.name))?;
     let xml = model_description::<M>(structure).map_err(|e| format!("modelDescription.xml: {e}"))?;
-    let html = index_html::<M>(structure);
+    // documentation/: licence texts of the library's crates and the model's figure (packaging).
+    let docs = packaging::Documentation::of(&opts.root, info.name, info.package)?;
+    let html = index_html_with::<M>(structure, docs.attachments());
     let suffix = std::env::consts::DLL_SUFFIX;
-    let entries: [(String, &[u8]); 3] = [
+    let mut entries: Vec<(String, &[u8])> = vec![
         ("modelDescription.xml".into(), xml.as_bytes()),
         (format!("binaries/{}/{}{suffix}", platform()?, info.name), &binary),
         ("documentation/index.html".into(), html.as_bytes()),
     ];
+    entries.extend(docs.files.iter().map(|(name, bytes)| (name.clone(), bytes.as_slice())));
     package(&out, &entries)?;
     println!("wrote {} ({structure}, {} variables, GUID {})", out.display(), table.count(), guid_of::<M>(structure));
     Ok(out)

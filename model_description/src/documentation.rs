@@ -11,8 +11,23 @@ fn escape(s: &str) -> String {
     s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
 }
 
+/// Files of the FMU's documentation/ folder that the page shows or links to, besides itself.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Attachments<'a> {
+    /// A figure: (its path relative to documentation/, its caption as plain text).
+    pub figure: Option<(&'a str, &'a str)>,
+    /// The index of the licence texts of the crates compiled into the library, relative to
+    /// documentation/.
+    pub licenses: Option<&'a str>,
+}
+
 /// The HTML page shipped in the FMU.
 pub fn index_html<M: Model>(structure: M::Structure) -> String {
+    index_html_with::<M>(structure, Attachments::default())
+}
+
+/// The HTML page shipped in the FMU, showing the figure and linking the licences of `attachments`.
+pub fn index_html_with<M: Model>(structure: M::Structure, attachments: Attachments<'_>) -> String {
     let table = Table::<M>::of(structure);
     let defaults = M::default_settings(structure);
     let info = M::INFO;
@@ -47,6 +62,17 @@ pub fn index_html<M: Model>(structure: M::Structure) -> String {
             escape(&v.description()),
         );
     }
+    let figure = attachments.figure.map_or(String::new(), |(src, caption)| {
+        format!(
+            "<figure><img src=\"{}\" alt=\"{}\" style=\"max-width:100%\"><figcaption>{}</figcaption></figure>\n",
+            escape(src),
+            escape(caption).replace('"', "&quot;"),
+            escape(caption)
+        )
+    });
+    let licenses = attachments.licenses.map_or(String::new(), |index| {
+        format!(" The licence texts of the crates compiled into the library: <a href=\"{0}\">{0}</a>.", escape(index))
+    });
     let e = info.default_experiment;
     format!(
         r#"<!DOCTYPE html>
@@ -56,10 +82,10 @@ pub fn index_html<M: Model>(structure: M::Structure) -> String {
 <h1>{name}</h1>
 <p><em>{description}</em></p>
 {documentation}
-<ul>
+{figure}<ul>
 <li>Default experiment: {t0} s to {t1} s, communication step {h} s.</li>
 <li>GUID {guid}, derived from this variable table and checked at instantiation.</li>
-<li>{author}. {copyright}. License: {license}.</li>
+<li>{author}. {copyright}. License: {license}.{licenses}</li>
 </ul>
 <h2>Choices</h2>
 <p>Each choice is an Integer variable with a declared Integer type (min and max); set it by code.</p>
@@ -82,4 +108,31 @@ pub fn index_html<M: Model>(structure: M::Structure) -> String {
         copyright = escape(info.copyright),
         license = escape(info.license),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use uav_formation::UavFormation;
+    use uav_formation::fmu::Uavs;
+
+    /// Without attachments the page has no figure and no licence link; with them it shows the
+    /// figure (escaped caption as alt text and caption) and links the licence index.
+    #[test]
+    fn attachments_show_on_the_page() {
+        let plain = index_html::<UavFormation>(Uavs(4));
+        assert!(!plain.contains("<figure>") && !plain.contains("licenses/"), "nothing attached, nothing shown");
+        let attachments = Attachments {
+            figure: Some(("UavFormation.png", "Airspeeds & \"errors\" <after> the loss")),
+            licenses: Some("licenses/README.txt"),
+        };
+        let page = index_html_with::<UavFormation>(Uavs(4), attachments);
+        let figure = r#"<figure><img src="UavFormation.png" alt="Airspeeds &amp; &quot;errors&quot; &lt;after&gt; the loss" style="max-width:100%"><figcaption>Airspeeds &amp; "errors" &lt;after&gt; the loss</figcaption></figure>"#;
+        assert!(page.contains(figure), "{page}");
+        assert!(page.contains(r#"<a href="licenses/README.txt">licenses/README.txt</a>"#));
+        // Everything else is the plain page.
+        let link = " The licence texts of the crates compiled into the library: \
+                    <a href=\"licenses/README.txt\">licenses/README.txt</a>.";
+        assert_eq!(page.replace(&format!("{figure}\n"), "").replace(link, ""), plain);
+    }
 }

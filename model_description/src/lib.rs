@@ -4,7 +4,7 @@
 pub mod documentation;
 mod xml;
 
-pub use documentation::index_html;
+pub use documentation::{Attachments, index_html, index_html_with};
 pub use xml::model_description;
 
 use fmi_export::Model;
