@@ -6,9 +6,15 @@
 
 Without --scheduler a LocalCluster (one single-threaded worker process per core) runs the sweep.
 Every combination of the listed values (loss time, tau_p, lost UAV, wind, adaptation, aircraft
-model) is one task: fmpy's simulate_fmu on the DefaultExperiment grid, returning the final values.
-The FMU travels to the workers as bytes (scattered once, unpacked once per worker), so the
-workers need fmpy but no shared file system. Results go to results/sweep.csv and are printed.
+model, topology) is one task: fmpy's simulate_fmu on the DefaultExperiment grid, returning the final
+values. The FMU travels to the workers as bytes (scattered once, unpacked once per worker), so the
+workers need fmpy but no shared file system.
+
+The results are a tidy table, one row per run, written to results/sweep.csv (and printed): the
+columns COLUMNS below, i.e. the run's number, every sweepable parameter with the value the run used
+(the FMU's default where the sweep does not set it; choices as their codes), the grid, and the run's
+final values. Floats are written in Python's repr, so they read back exactly. (No Parquet: that
+would need pyarrow, which requirements.txt does not carry; any dataframe library reads the CSV.)
 """
 
 from __future__ import annotations
@@ -27,6 +33,14 @@ from choices import choice_codes, parse_choice
 
 ROOT = Path(__file__).resolve().parents[1]
 N_UAVS = 4
+
+# The sweepable parameters (FMU variable names; choices as codes), in the table's order.
+PARAMETERS = ["lost_uav", "loss_time", "adaptation", "tau_p", "uav_model", "topology", "wind_north"]
+# A run's final values (at stop_time): survivors, each UAV's airspeed (empty for a lost UAV), the
+# survivors' mean, min and max airspeed, the largest |error_next| among them and the objective E.
+RESULTS = (["alive_count", "alive"] + [f"airspeed_{i}" for i in range(1, N_UAVS + 1)]
+           + ["mean_airspeed", "min_airspeed", "max_airspeed", "max_abs_error", "E"])
+COLUMNS = ["run"] + PARAMETERS + ["stop_time", "step"] + RESULTS
 
 
 def _unpacked_fmu(fmu_bytes: bytes) -> str:
@@ -47,7 +61,7 @@ def _unpacked_fmu(fmu_bytes: bytes) -> str:
 
 
 def simulate_point(fmu_bytes: bytes, start_values: dict, stop_time: float, step: float) -> dict:
-    """One sweep point: final airspeeds of the survivors, their mean, E and the largest error."""
+    """One sweep point: its final values (the RESULTS columns)."""
     from fmpy import simulate_fmu
 
     outputs = [f"uav[{i}].{q}" for i in range(1, N_UAVS + 1) for q in ("airspeed", "alive", "error_next")]
@@ -56,14 +70,42 @@ def simulate_point(fmu_bytes: bytes, start_values: dict, stop_time: float, step:
     alive = [i for i in range(1, N_UAVS + 1) if r[f"uav[{i}].alive"][-1]]
     speeds = [float(r[f"uav[{i}].airspeed"][-1]) for i in alive]
     return {
-        **start_values,
+        "alive_count": int(r["alive_count"][-1]),
         "alive": " ".join(map(str, alive)),
+        **{f"airspeed_{i}": (float(r[f"uav[{i}].airspeed"][-1]) if i in alive else None)
+           for i in range(1, N_UAVS + 1)},
         "mean_airspeed": sum(speeds) / len(speeds),
         "min_airspeed": min(speeds),
         "max_airspeed": max(speeds),
         "max_abs_error": max(abs(float(r[f"uav[{i}].error_next"][-1])) for i in alive),
         "E": float(r["E"][-1]),
     }
+
+
+def parameter_defaults(fmu_bytes: bytes) -> dict:
+    """The FMU's start values of PARAMETERS (Real as float, Integer as int)."""
+    from fmpy import read_model_description
+
+    variables = {v.name: v for v in read_model_description(_unpacked_fmu(fmu_bytes)).modelVariables}
+    return {p: (float if variables[p].type == "Real" else int)(variables[p].start) for p in PARAMETERS}
+
+
+def table(points: list[dict], results: list[dict], defaults: dict, stop_time: float, step: float) -> list[dict]:
+    """The tidy table: one row per run, COLUMNS in order."""
+    unknown = {k for p in points for k in p} - set(PARAMETERS)
+    if unknown:
+        raise ValueError(f"not sweepable parameters: {sorted(unknown)} (PARAMETERS: {PARAMETERS})")
+    return [{"run": k, **{p: point.get(p, defaults[p]) for p in PARAMETERS}, "stop_time": stop_time, "step": step,
+             **result} for k, (point, result) in enumerate(zip(points, results))]
+
+
+def write_csv(rows: list[dict], path: Path):
+    """The table as CSV (floats in repr, so they read back exactly; a lost UAV's airspeed empty)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=COLUMNS)
+        w.writeheader()
+        w.writerows(rows)
 
 
 def grid(**axes) -> list[dict]:
@@ -74,14 +116,14 @@ def grid(**axes) -> list[dict]:
 
 def run_sweep(client: Client, fmu_bytes: bytes, points: list[dict], stop_time=900.0, step=0.1,
               show_progress=False) -> list[dict]:
-    """Every point on the cluster; the rows come back in the order of `points`. With
+    """Every point on the cluster; the table's rows come back in the order of `points`. With
     `show_progress`, Dask's progress bar shows the runs as they finish."""
     fmu_future = client.scatter(fmu_bytes, broadcast=True)
     futures = [client.submit(simulate_point, fmu_future, p, stop_time, step, pure=False) for p in points]
     if show_progress:
         progress(futures)
         print()
-    return client.gather(futures)
+    return table(points, client.gather(futures), parameter_defaults(fmu_bytes), stop_time, step)
 
 
 def main():
@@ -96,6 +138,7 @@ def main():
     ap.add_argument("--uav-model", nargs="*", help="kinematic, six_dof (or the codes 1, 2)")
     ap.add_argument("--topology", nargs="*", help="chain, ring (or the codes 1, 2)")
     ap.add_argument("--stop-time", type=float, default=900.0)
+    ap.add_argument("--step", type=float, default=0.1, help="communication step (default: the DefaultExperiment's)")
     ap.add_argument("--out", default=str(ROOT / "results" / "sweep.csv"))
     args = ap.parse_args()
     codes = choice_codes(args.fmu)
@@ -113,18 +156,13 @@ def main():
         client = Client(LocalCluster(threads_per_worker=1, dashboard_address=None))
     with client:
         print(f"{len(points)} runs on {client}")
-        rows = run_sweep(client, fmu_bytes, points, stop_time=args.stop_time, show_progress=True)
-    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    with open(args.out, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
-    keys = list(rows[0])
-    print(" | ".join(keys))
+        rows = run_sweep(client, fmu_bytes, points, stop_time=args.stop_time, step=args.step, show_progress=True)
+    write_csv(rows, Path(args.out))
+    print(" | ".join(COLUMNS))
     for row in rows:
-        print(" | ".join(f"{row[k]:.6g}" if isinstance(row[k], float) and not math.isnan(row[k]) else str(row[k])
-                         for k in keys))
-    print(f"wrote {args.out}")
+        print(" | ".join(f"{row[k]:.6g}" if isinstance(row[k], float) and not math.isnan(row[k])
+                         else "-" if row[k] is None else str(row[k]) for k in COLUMNS))
+    print(f"wrote {args.out} ({len(rows)} runs)")
 
 
 if __name__ == "__main__":

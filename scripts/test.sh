@@ -13,6 +13,9 @@ cargo clippy --quiet --workspace --all-targets -- -D warnings
 # The exported C surface of each model (behind its `fmu` feature), linted as built.
 cargo clippy --quiet -p uav_formation -p moving_target --lib --features uav_formation/fmu,moving_target/fmu -- -D warnings
 scripts/build_fmu.sh
+# The reference results next to the FMU (as the main job writes them); test_reference_results.py
+# re-simulates and compares.
+.venv/bin/python examples/reference_results.py --fmu target/fmu/UavFormation.fmu
 cargo test --release --workspace
 for fmu in target/fmu/UavFormation.fmu target/fmu/MovingTarget.fmu; do
   .venv/bin/fmpy validate "$fmu"
