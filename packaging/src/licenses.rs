@@ -173,9 +173,9 @@ pub fn documentation_files(
     let _ = writeln!(
         index,
         "The library is built from the Rust package `{package}` with its feature `fmu` for {platform}.\n\
-         These are the {} packages of its normal dependency graph (cargo metadata; build and dev\n\
-         dependencies are not compiled into it, proc-macro crates generate code of it). Each package's\n\
-         licence files are copied as published, into the folder named after it.\n",
+         These are the {} packages of its normal dependency graph (`cargo tree -e normal`; build and\n\
+         dev dependencies are not compiled into it, proc-macro crates generate code of it). Each\n\
+         package's licence files are copied as published, into the folder named after it.\n",
         crates.len()
     );
     let mut files = Vec::new();

@@ -2,9 +2,11 @@
 (documentation/licenses/, written by the `packaging` crate at build time) and UavFormation's
 figure on index.html."""
 
+import json
 import re
 import subprocess
 import zipfile
+from pathlib import Path
 
 import pytest
 
@@ -21,8 +23,16 @@ def cargo_tree(package):
     return {tuple(m.groups()) for m in re.finditer(r"^(\S+) v(\S+)", out, re.MULTILINE)}
 
 
+@pytest.fixture(scope="module")
+def package_dirs():
+    """(name, version) -> the package's folder (the cargo registry's copy, or the workspace's)."""
+    out = subprocess.run(["cargo", "metadata", "--format-version", "1"], cwd=REPO_ROOT, capture_output=True,
+                         text=True, check=True).stdout
+    return {(p["name"], p["version"]): Path(p["manifest_path"]).parent for p in json.loads(out)["packages"]}
+
+
 @pytest.mark.parametrize("package", ["uav_formation", "moving_target"])
-def test_every_crate_of_the_library_has_its_licence(fmu_path, package):
+def test_every_crate_of_the_library_has_its_licence(fmu_path, package_dirs, package):
     fmu = fmu_path if package == "uav_formation" else MOVING_TARGET
     with zipfile.ZipFile(fmu) as z:
         names = set(z.namelist())
@@ -33,13 +43,17 @@ def test_every_crate_of_the_library_has_its_licence(fmu_path, package):
     # Each crate's entry: "name version (source)", its SPDX expression, then its files or a note.
     entries = dict(re.findall(r"^(\S+ \S+) \(.*\)\n((?:  .*\n)+)", index, re.MULTILINE))
     assert set(entries) == {f"{n} {v}" for n, v in crates}, "the index lists exactly the crates of cargo tree"
-    for (name, version), body in zip(crates, (entries[f"{n} {v}"] for n, v in crates)):
+    for name, version in crates:
+        body = entries[f"{name} {version}"]
         assert body.startswith("  licence: "), body
         listed = re.findall(r"^  (\S+/\S+)$", body, re.MULTILINE)
         if listed:
             for path in listed:
                 data = files[f"documentation/licenses/{path}"]
-                assert path.startswith(f"{name}-{version}/") and len(data) > 100, path
+                assert path.startswith(f"{name}-{version}/"), path
+                # The file as the package publishes it (typenum's LICENSE is one line, its SPDX
+                # expression, next to its LICENSE-MIT and LICENSE-APACHE).
+                assert data == (package_dirs[(name, version)] / path.split("/", 1)[1]).read_bytes(), path
         else:
             assert "no licence file in the package" in body, (name, body)
     assert len(files) == 1 + sum(len(re.findall(r"^  \S+/\S+$", b, re.MULTILINE)) for b in entries.values()), \
