@@ -8,6 +8,7 @@
 //! builds one model for another N (2 <= N <= 10000).
 
 use clap::Parser;
+use fmi_export::Fmi;
 use fmi_export::Model;
 use model_description::{guid_of, index_html, model_description};
 use std::io::Write;
@@ -56,14 +57,19 @@ struct Options {
     all: bool,
 }
 
-/// FMI 2.0 platform folder of this machine.
-fn platform() -> Result<&'static str, String> {
-    match (std::env::consts::OS, std::env::consts::ARCH) {
-        ("linux", "x86_64") => Ok("linux64"),
-        ("linux", "x86") => Ok("linux32"),
-        ("windows", "x86_64") => Ok("win64"),
-        ("macos", _) => Ok("darwin64"),
-        (os, arch) => Err(format!("no FMI 2.0 platform folder for {os}/{arch}")),
+/// The binaries folder of this platform in FMI version `fmi` (FMI 3.0 names architecture and OS).
+fn platform(fmi: Fmi) -> Result<&'static str, String> {
+    match (fmi, std::env::consts::OS, std::env::consts::ARCH) {
+        (Fmi::V2, "linux", "x86_64") => Ok("linux64"),
+        (Fmi::V2, "linux", "x86") => Ok("linux32"),
+        (Fmi::V2, "windows", "x86_64") => Ok("win64"),
+        (Fmi::V2, "macos", _) => Ok("darwin64"),
+        (Fmi::V3, "linux", "x86_64") => Ok("x86_64-linux"),
+        (Fmi::V3, "linux", "x86") => Ok("x86-linux"),
+        (Fmi::V3, "windows", "x86_64") => Ok("x86_64-windows"),
+        (Fmi::V3, "macos", "aarch64") => Ok("aarch64-darwin"),
+        (Fmi::V3, "macos", "x86_64") => Ok("x86_64-darwin"),
+        (_, os, arch) => Err(format!("no {} platform folder for {os}/{arch}", fmi.prefix())),
     }
 }
 
@@ -71,7 +77,7 @@ fn platform() -> Result<&'static str, String> {
 /// passes its own script, which makes every `#[no_mangle]` function of every dependency global;
 /// a name listed as local here overrides it, a wildcard does not. The one such function is
 /// fmi-sys's importer-side logger `callback_log`; tests/symbols.rs fails on any other.
-const EXPORTS: &str = "{\n  global: fmi2*;\n  local: callback_log; *;\n};\n";
+const EXPORTS: &str = "{\n  global: fmi2*; fmi3*;\n  local: callback_log; *;\n};\n";
 
 /// The Rust target of the portable Linux library: x86-64 with glibc 2.17 (the manylinux2014
 /// baseline: RHEL 7, Ubuntu 14.04, Debian 8 and everything newer), linked by zig.
@@ -198,17 +204,41 @@ fn build<M: Model>(opts: &Options) -> Result<PathBuf, String> {
     let binary = std::fs::read(&lib).map_err(|e| format!("cannot read {}: {e}", lib.display()))?;
     let table = fmi_export::variables::Table::<M>::of(structure);
     table.check().map_err(|e| format!("{}: variable table: {e}", info.name))?;
-    let xml = model_description::<M>(structure).map_err(|e| format!("modelDescription.xml: {e}"))?;
     let html = index_html::<M>(structure);
     let suffix = std::env::consts::DLL_SUFFIX;
-    let entries: [(String, &[u8]); 3] = [
-        ("modelDescription.xml".into(), xml.as_bytes()),
-        (format!("binaries/{}/{}{suffix}", platform()?, info.name), &binary),
-        ("documentation/index.html".into(), html.as_bytes()),
-    ];
-    package(&out, &entries)?;
-    println!("wrote {} ({structure}, {} variables, GUID {})", out.display(), table.count(), guid_of::<M>(structure));
+    // One library serves both archives: it exports the fmi2* and the fmi3* functions.
+    for fmi in [Fmi::V2, Fmi::V3] {
+        let xml = model_description::<M>(structure, fmi).map_err(|e| format!("modelDescription.xml: {e}"))?;
+        let platform = platform(fmi)?;
+        let entries: [(String, &[u8]); 3] = [
+            ("modelDescription.xml".into(), xml.as_bytes()),
+            (format!("binaries/{platform}/{}{suffix}", info.name), &binary),
+            ("documentation/index.html".into(), html.as_bytes()),
+        ];
+        let path = archive_path(&out, fmi);
+        if let Some(dir) = path.parent() {
+            std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+        }
+        package(&path, &entries)?;
+        let interfaces = fmi_export::interfaces::<M>();
+        let token = guid_of::<M>(structure, fmi);
+        println!(
+            "wrote {} ({} {interfaces}, {structure}, {} variables, {token})",
+            path.display(),
+            fmi.prefix(),
+            table.count()
+        );
+    }
     Ok(out)
+}
+
+/// Where the archive of FMI version `fmi` goes: the FMI 2.0 archive at `out`, the FMI 3.0 one
+/// under `fmi3/` beside it, with the same file name.
+fn archive_path(out: &Path, fmi: Fmi) -> PathBuf {
+    match (fmi, out.parent(), out.file_name()) {
+        (Fmi::V3, Some(dir), Some(file)) => dir.join("fmi3").join(file),
+        _ => out.to_path_buf(),
+    }
 }
 
 fn run(args: Args) -> Result<(), String> {

@@ -635,7 +635,8 @@ fn read_only(f: F, s: St) -> bool {
 /// The reference table agrees with the layer's own list on every reachable state.
 #[test]
 fn the_reference_table_is_the_layers_table() {
-    use fmi_export::fmi2::{Call, ModelState};
+    use fmi_export::fmi2::Call;
+    use fmi_export::state_machine::{Interface, ModelState};
     let states = [
         (St::Instantiated, ModelState::Instantiated),
         (St::InitializationMode, ModelState::InitializationMode),
@@ -647,7 +648,7 @@ fn the_reference_table_is_the_layers_table() {
     for f in F::ALL {
         let call = Call::ALL.iter().find(|c| c.name() == f.c_name()).unwrap_or_else(|| panic!("{}", f.c_name()));
         for (s, m) in states {
-            assert_eq!(allowed(f, s), call.allowed().contains(m), "{} in {s:?}", f.c_name());
+            assert_eq!(allowed(f, s), call.allowed().permits(Interface::CoSimulation, m), "{} in {s:?}", f.c_name());
         }
     }
 }

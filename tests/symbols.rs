@@ -1,7 +1,7 @@
-//! What the FMU libraries export: exactly the functions of the FMI standard they serve, nothing
-//! else (fmi-sys compiles an importer-side logger, `callback_log`, that must not leak out).
+//! What the FMU libraries export: exactly the functions of the FMI standards they serve (one
+//! library serves the FMI 2.0 and the FMI 3.0 archive), nothing else (fmi-sys compiles an
+//! importer-side logger, `callback_log`, that must not leak out).
 
-use fmi_export::fmi2::Call;
 use object::{Object, ObjectSymbol};
 use std::collections::BTreeSet;
 use std::io::Read;
@@ -26,15 +26,24 @@ fn library(name: &str) -> Vec<u8> {
 /// The 44 functions of FMI 2.0: the 41 that take an instance (the list `Call` is generated from)
 /// and the three that do not.
 fn fmi2_functions() -> BTreeSet<String> {
-    let mut names: BTreeSet<String> = Call::ALL.iter().map(|c| c.name().to_string()).collect();
+    let mut names: BTreeSet<String> = fmi_export::fmi2::Call::ALL.iter().map(|c| c.name().to_string()).collect();
     names.extend(["fmi2GetTypesPlatform", "fmi2GetVersion", "fmi2Instantiate"].map(String::from));
     names
 }
 
+/// The 75 functions of FMI 3.0: the 71 that take an instance and the four that do not.
+fn fmi3_functions() -> BTreeSet<String> {
+    let mut names: BTreeSet<String> = fmi_export::fmi3::Call::ALL.iter().map(|c| c.name().to_string()).collect();
+    let creation = ["fmi3GetVersion", "fmi3InstantiateModelExchange", "fmi3InstantiateCoSimulation"];
+    names.extend(creation.into_iter().chain(["fmi3InstantiateScheduledExecution"]).map(String::from));
+    names
+}
+
 #[test]
-fn each_library_exports_the_fmi2_functions_and_nothing_else() {
-    let expected = fmi2_functions();
-    assert_eq!(expected.len(), 44);
+fn each_library_exports_the_fmi2_and_fmi3_functions_and_nothing_else() {
+    let (fmi2, fmi3) = (fmi2_functions(), fmi3_functions());
+    assert_eq!((fmi2.len(), fmi3.len()), (44, 75));
+    let expected: BTreeSet<String> = fmi2.union(&fmi3).cloned().collect();
     for name in ["UavFormation", "MovingTarget"] {
         let bytes = library(name);
         let elf = object::File::parse(&*bytes).expect("an ELF shared object");

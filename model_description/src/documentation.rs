@@ -58,7 +58,7 @@ pub fn index_html<M: Model>(structure: M::Structure) -> String {
 {documentation}
 <ul>
 <li>Default experiment: {t0} s to {t1} s, communication step {h} s.</li>
-<li>GUID {guid}, derived from this variable table and checked at instantiation.</li>
+<li>GUID {guid} (FMI 2.0), instantiation token {token} (FMI 3.0), derived from this variable table and checked at instantiation.</li>
 <li>{author}. {copyright}. License: {license}.</li>
 </ul>
 <h2>Choices</h2>
@@ -77,7 +77,8 @@ pub fn index_html<M: Model>(structure: M::Structure) -> String {
         t0 = e.start_time,
         t1 = e.stop_time,
         h = e.step_size,
-        guid = guid_of::<M>(structure),
+        guid = guid_of::<M>(structure, fmi_export::Fmi::V2),
+        token = guid_of::<M>(structure, fmi_export::Fmi::V3),
         author = escape(info.author),
         copyright = escape(info.copyright),
         license = escape(info.license),

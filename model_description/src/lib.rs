@@ -8,7 +8,7 @@ pub use documentation::index_html;
 pub use xml::model_description;
 
 use fmi_export::Model;
-pub use fmi_export::fmi2::guid_of;
+pub use fmi_export::guid_of;
 
 /// The model's one-line description for `structure`.
 pub fn description_of<M: Model>(structure: M::Structure) -> String {

@@ -1,10 +1,10 @@
-//! The modelDescription.xml writer (FMI 2.0, co-simulation).
+//! The modelDescription.xml writer: FMI 2.0 and FMI 3.0, Co-Simulation and (when the model
+//! offers it) Model Exchange, from the model's one table.
 
 use crate::description_of;
-use fmi_export::fmi2::LogCategory;
-use fmi_export::fmi2::guid_of;
-use fmi_export::variables::{Access, Causality, Rule, Table, Unit, VarRef, VarType};
-use fmi_export::{CO_SIMULATION, Model};
+use fmi_export::logger::LogCategory;
+use fmi_export::variables::{Access, Causality, Role, Rule, Table, Unit, VarRef, VarType};
+use fmi_export::{CO_SIMULATION, Fmi, MODEL_EXCHANGE, Model, guid_of};
 use quick_xml::Writer;
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
 
@@ -52,39 +52,46 @@ pub(crate) fn choices<M: Model>(table: &Table<M>) -> Vec<&'static fmi_export::va
     out
 }
 
-/// The complete modelDescription.xml of model `M` for `structure`.
-pub fn model_description<M: Model>(structure: M::Structure) -> Result<String> {
+/// The complete modelDescription.xml of model `M` for `structure`, in FMI version `fmi`.
+pub fn model_description<M: Model>(structure: M::Structure, fmi: Fmi) -> Result<String> {
     let table = Table::<M>::of(structure);
     let defaults = M::default_settings(structure);
     let info = M::INFO;
     let mut x = Xml { w: Writer::new_with_indent(Vec::new(), b' ', 2) };
     x.w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))?;
-    let guid = guid_of::<M>(structure);
+    let guid = guid_of::<M>(structure, fmi);
     let version = env!("CARGO_PKG_VERSION");
     let tool = format!("fmi_export build_fmu {version}");
     let description = description_of::<M>(structure);
-    x.open(
-        "fmiModelDescription",
-        &[
-            ("fmiVersion", "2.0"),
-            ("modelName", info.name),
-            ("guid", &guid),
-            ("description", &description),
-            ("author", info.author),
-            ("version", version),
-            ("copyright", info.copyright),
-            ("license", info.license),
-            ("generationTool", &tool),
-            ("variableNamingConvention", "structured"),
-            ("numberOfEventIndicators", "0"),
-        ],
-    )?;
-    let caps = CO_SIMULATION.attributes();
-    let mut cs: Vec<(&str, &str)> = vec![("modelIdentifier", info.name)];
-    cs.extend(caps.iter().map(|(k, v)| (*k, v.as_str())));
-    x.empty("CoSimulation", &cs)?;
+    let mut root = vec![
+        ("fmiVersion", if fmi == Fmi::V2 { "2.0" } else { "3.0" }),
+        ("modelName", info.name),
+        (if fmi == Fmi::V2 { "guid" } else { "instantiationToken" }, &guid),
+        ("description", &description),
+        ("author", info.author),
+        ("version", version),
+        ("copyright", info.copyright),
+        ("license", info.license),
+        ("generationTool", &tool),
+        ("variableNamingConvention", "structured"),
+    ];
+    if fmi == Fmi::V2 {
+        root.push(("numberOfEventIndicators", "0"));
+    }
+    x.open("fmiModelDescription", &root)?;
+    let interface = |x: &mut Xml, element: &str, caps: Vec<(&'static str, String)>| {
+        let mut attrs: Vec<(&str, &str)> = vec![("modelIdentifier", info.name)];
+        attrs.extend(caps.iter().map(|(k, v)| (*k, v.as_str())));
+        x.empty(element, &attrs)
+    };
+    if M::MODEL_EXCHANGE {
+        let caps = if fmi == Fmi::V2 { MODEL_EXCHANGE.attributes() } else { MODEL_EXCHANGE.attributes3() };
+        interface(&mut x, "ModelExchange", caps)?;
+    }
+    let caps = if fmi == Fmi::V2 { CO_SIMULATION.attributes() } else { CO_SIMULATION.attributes3() };
+    interface(&mut x, "CoSimulation", caps)?;
     write_units(&mut x, &table)?;
-    write_types(&mut x, &table)?;
+    write_types(&mut x, &table, fmi)?;
     x.open("LogCategories", &[])?;
     for c in LogCategory::ALL {
         x.empty("Category", &[("name", c.name()), ("description", c.description())])?;
@@ -99,14 +106,53 @@ pub fn model_description<M: Model>(structure: M::Structure) -> Result<String> {
             ("stepSize", &format!("{:?}", e.step_size)),
         ],
     )?;
+    let index = Index::new(&table);
     x.open("ModelVariables", &[])?;
     for v in table.iter() {
-        write_variable(&mut x, &v, &defaults)?;
+        write_variable(&mut x, &v, &defaults, fmi, &index)?;
+    }
+    if fmi == Fmi::V3 {
+        let vr = table.count().to_string();
+        x.empty(
+            "Float64",
+            &[
+                ("name", "time"),
+                ("valueReference", &vr),
+                ("description", "Simulation time"),
+                ("causality", "independent"),
+                ("variability", "continuous"),
+            ],
+        )?;
     }
     x.close("ModelVariables")?;
-    write_structure(&mut x, &table)?;
+    write_structure::<M>(&mut x, &table, fmi, &index, structure)?;
     x.close("fmiModelDescription")?;
     String::from_utf8(x.w.into_inner()).map_err(std::io::Error::other)
+}
+
+/// Positions of variables in ModelVariables (FMI 2.0 refers to variables by 1-based index, FMI
+/// 3.0 by value reference) and the state each derivative belongs to.
+struct Index {
+    /// 1-based index of each value reference (the table's order is value-reference order).
+    by_vr: Vec<usize>,
+    /// Value reference of the state of each derivative row's elements, by derivative VR.
+    state_of: std::collections::BTreeMap<u32, u32>,
+}
+
+impl Index {
+    fn new<M: Model>(table: &Table<M>) -> Self {
+        let by_vr = (1..=table.count() as usize).collect();
+        let state_of = table.derivative_references().into_iter().zip(table.state_references()).collect();
+        Index { by_vr, state_of }
+    }
+
+    /// How `vr` is referred to in version `fmi`.
+    fn reference(&self, vr: u32, fmi: Fmi) -> String {
+        match fmi {
+            Fmi::V2 => self.by_vr[vr as usize].to_string(),
+            Fmi::V3 => vr.to_string(),
+        }
+    }
 }
 
 fn write_units<M: Model>(x: &mut Xml, table: &Table<M>) -> Result<()> {
@@ -127,20 +173,35 @@ fn write_units<M: Model>(x: &mut Xml, table: &Table<M>) -> Result<()> {
     x.close("UnitDefinitions")
 }
 
-/// The choices as declared Integer types: libcosim, Ecos and SSP parameter sets can set an
-/// Integer but not an Enumeration, so a choice is an Integer with its range and its codes in
-/// the description.
-fn write_types<M: Model>(x: &mut Xml, table: &Table<M>) -> Result<()> {
+/// The choices as declared Integer (FMI 2.0) or Int32 (FMI 3.0) types, not Enumerations:
+/// libcosim, Ecos and SSP parameter sets can set an Integer but not an Enumeration, and FMI
+/// 3.0's Enumerations are set through fmi3SetInt64, so a script written for one version would
+/// not run on the other. The codes are in the type's and the variable's description.
+fn write_types<M: Model>(x: &mut Xml, table: &Table<M>, fmi: Fmi) -> Result<()> {
     x.open("TypeDefinitions", &[])?;
     for c in choices(table) {
-        x.open("SimpleType", &[("name", c.type_name), ("description", &c.list())])?;
-        x.empty("Integer", &[("min", &c.min().to_string()), ("max", &c.max().to_string())])?;
-        x.close("SimpleType")?;
+        let (min, max, list) = (c.min().to_string(), c.max().to_string(), c.list());
+        match fmi {
+            Fmi::V2 => {
+                x.open("SimpleType", &[("name", c.type_name), ("description", &list)])?;
+                x.empty("Integer", &[("min", &min), ("max", &max)])?;
+                x.close("SimpleType")?;
+            }
+            Fmi::V3 => {
+                x.empty("Int32Type", &[("name", c.type_name), ("description", &list), ("min", &min), ("max", &max)])?
+            }
+        }
     }
     x.close("TypeDefinitions")
 }
 
-fn write_variable<M: Model>(x: &mut Xml, v: &VarRef<'_, M>, defaults: &M::Settings) -> Result<()> {
+fn write_variable<M: Model>(
+    x: &mut Xml,
+    v: &VarRef<'_, M>,
+    defaults: &M::Settings,
+    fmi: Fmi,
+    index: &Index,
+) -> Result<()> {
     let s = v.spec;
     let (name, description, vr) = (v.name(), v.description(), v.vr.to_string());
     let mut attrs = vec![
@@ -152,15 +213,19 @@ fn write_variable<M: Model>(x: &mut Xml, v: &VarRef<'_, M>, defaults: &M::Settin
     ];
     match s.causality {
         Causality::Parameter => attrs.push(("initial", "exact")),
-        Causality::Output => attrs.push(("initial", "calculated")),
+        Causality::Output | Causality::Local => attrs.push(("initial", "calculated")),
         Causality::Input => {}
     }
-    x.open("ScalarVariable", &attrs)?;
     let start = s.access.start(defaults, v.index).map(|s| s.to_xml());
     let var_type = s.access.var_type();
-    let (min, max) = if s.causality == Causality::Output { (None, None) } else { s.rule.bounds() };
+    let (min, max) = if s.causality.is_computed() { (None, None) } else { s.rule.bounds() };
     let number = |b: f64| if var_type == VarType::Integer { format!("{}", b as i64) } else { format!("{b:?}") };
     let (min, max) = (min.map(number), max.map(number));
+    let derivative = index.state_of.get(&v.vr).map(|&state| index.reference(state, fmi));
+    let nominal = match s.role {
+        Role::State { nominal, .. } if nominal != 1.0 => Some(format!("{nominal:?}")),
+        _ => None,
+    };
     let mut type_attrs: Vec<(&str, &str)> = Vec::new();
     if let Rule::Choice(c) = s.rule {
         type_attrs.push(("declaredType", c.type_name));
@@ -171,45 +236,96 @@ fn write_variable<M: Model>(x: &mut Xml, v: &VarRef<'_, M>, defaults: &M::Settin
             type_attrs.push(("displayUnit", d.name));
         }
     }
-    if let Some(m) = &min {
-        type_attrs.push(("min", m));
+    for (key, value) in
+        [("nominal", &nominal), ("min", &min), ("max", &max), ("start", &start), ("derivative", &derivative)]
+    {
+        if let Some(value) = value {
+            type_attrs.push((key, value));
+        }
     }
-    if let Some(m) = &max {
-        type_attrs.push(("max", m));
-    }
-    if let Some(start) = &start {
-        type_attrs.push(("start", start));
-    }
-    let element = match s.access {
-        Access::Real(..) => "Real",
-        Access::Integer(..) => "Integer",
-        Access::Boolean(..) => "Boolean",
+    let element = match (s.access, fmi) {
+        (Access::Real(..), Fmi::V2) => "Real",
+        (Access::Integer(..), Fmi::V2) => "Integer",
+        (Access::Real(..), Fmi::V3) => "Float64",
+        (Access::Integer(..), Fmi::V3) => "Int32",
+        (Access::Boolean(..), _) => "Boolean",
     };
-    x.empty(element, &type_attrs)?;
-    x.close("ScalarVariable")
+    match fmi {
+        Fmi::V2 => {
+            x.open("ScalarVariable", &attrs)?;
+            x.empty(element, &type_attrs)?;
+            x.close("ScalarVariable")
+        }
+        Fmi::V3 => {
+            attrs.extend(type_attrs);
+            x.empty(element, &attrs)
+        }
+    }
 }
 
-/// Outputs have no direct feedthrough: they are computed at communication points from the
-/// internal state (inputs act through the next step), hence `dependencies=""`. Their initial
-/// values depend on parameters and inputs, so InitialUnknowns leave `dependencies` out (= all).
-fn write_structure<M: Model>(x: &mut Xml, table: &Table<M>) -> Result<()> {
-    let outputs: Vec<String> = table
-        .iter()
-        .enumerate()
-        .filter(|(_, v)| v.spec.causality == Causality::Output)
-        .map(|(k, _)| (k + 1).to_string())
-        .collect();
+/// Co-Simulation only: outputs have no direct feedthrough (they are computed at communication
+/// points from the internal state; inputs act through the next step), hence `dependencies=""`.
+/// With Model Exchange, outputs are functions of the continuous states and of the inputs at the
+/// same instant, and `dependencies` is left out (= all knowns). Each derivative lists what the
+/// model states it depends on ([`Model::dependencies`]); initial values of outputs, states and
+/// derivatives follow parameters and inputs, so InitialUnknowns leave `dependencies` out.
+fn write_structure<M: Model>(
+    x: &mut Xml,
+    table: &Table<M>,
+    fmi: Fmi,
+    index: &Index,
+    structure: M::Structure,
+) -> Result<()> {
+    let outputs: Vec<u32> = table.iter().filter(|v| v.spec.causality == Causality::Output).map(|v| v.vr).collect();
+    let derivatives = table.derivative_references();
+    let states = table.state_references();
+    let mut initial: Vec<u32> = outputs.iter().chain(&derivatives).chain(&states).copied().collect();
+    initial.sort_unstable();
+    initial.dedup();
+    let output_dependencies = (!M::MODEL_EXCHANGE).then(String::new);
+    let dependencies = |vrs: &[u32]| vrs.iter().map(|&vr| index.reference(vr, fmi)).collect::<Vec<_>>().join(" ");
     x.open("ModelStructure", &[])?;
-    x.open("Outputs", &[])?;
-    for index in &outputs {
-        x.empty("Unknown", &[("index", index), ("dependencies", "")])?;
+    let unknown = |x: &mut Xml, element: &str, vr: u32, deps: Option<&str>| {
+        let key = if fmi == Fmi::V2 { "index" } else { "valueReference" };
+        let reference = index.reference(vr, fmi);
+        let mut attrs = vec![(key, reference.as_str())];
+        if let Some(d) = deps {
+            attrs.push(("dependencies", d));
+        }
+        x.empty(element, &attrs)
+    };
+    let (output, derivative, initial_unknown) = match fmi {
+        Fmi::V2 => ("Unknown", "Unknown", "Unknown"),
+        Fmi::V3 => ("Output", "ContinuousStateDerivative", "InitialUnknown"),
+    };
+    if fmi == Fmi::V2 {
+        x.open("Outputs", &[])?;
     }
-    x.close("Outputs")?;
-    x.open("InitialUnknowns", &[])?;
-    for index in &outputs {
-        x.empty("Unknown", &[("index", index)])?;
+    for &vr in &outputs {
+        unknown(x, output, vr, output_dependencies.as_deref())?;
     }
-    x.close("InitialUnknowns")?;
+    if fmi == Fmi::V2 {
+        x.close("Outputs")?;
+        if !derivatives.is_empty() {
+            x.open("Derivatives", &[])?;
+        }
+    }
+    for (k, &vr) in derivatives.iter().enumerate() {
+        let deps = M::dependencies(structure, table, k).map(|d| dependencies(&d));
+        unknown(x, derivative, vr, deps.as_deref())?;
+    }
+    if fmi == Fmi::V2 {
+        if !derivatives.is_empty() {
+            x.close("Derivatives")?;
+        }
+        x.open("InitialUnknowns", &[])?;
+    }
+    for &vr in &initial {
+        unknown(x, initial_unknown, vr, None)?;
+    }
+    if fmi == Fmi::V2 {
+        x.close("InitialUnknowns")?;
+    }
     x.close("ModelStructure")
 }
 
@@ -227,7 +343,7 @@ mod tests {
     fn the_document_declares_what_it_uses() {
         let structure = Uavs(3);
         let table = Table::<UavFormation>::of(structure);
-        let xml = model_description::<UavFormation>(structure).expect("xml");
+        let xml = model_description::<UavFormation>(structure, Fmi::V2).expect("xml");
         let mut reader = Reader::from_str(&xml);
         let (mut scalars, mut declared_units, mut used_units, mut types, mut declared_types) =
             (0, Vec::new(), Vec::new(), Vec::new(), Vec::new());
@@ -260,7 +376,7 @@ mod tests {
     /// obeys it (the same constant).
     #[test]
     fn the_capabilities_are_the_runtimes() {
-        let xml = model_description::<UavFormation>(Uavs(2)).expect("xml");
+        let xml = model_description::<UavFormation>(Uavs(2), Fmi::V2).expect("xml");
         let mut reader = Reader::from_str(&xml);
         let cs = loop {
             match reader.read_event().expect("well-formed XML") {

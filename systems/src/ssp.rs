@@ -79,6 +79,7 @@ pub fn ssd(system: &System) -> Result<String> {
                 Causality::Input => "input",
                 Causality::Output => "output",
                 Causality::Parameter => "parameter",
+                Causality::Local => continue, // not a connector
             };
             x.open("ssd:Connector", &[("name", &v.name), ("kind", kind)])?;
             x.empty(type_element(v.var_type), &[])?;

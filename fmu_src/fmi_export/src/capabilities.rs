@@ -1,5 +1,6 @@
-//! The capability flags of the co-simulation interface: one constant that the XML writer prints
-//! and the runtime obeys (a function a flag turns off returns fmi2Error with a log message).
+//! The capability flags of the interfaces: one constant per interface that the XML writer prints
+//! (for FMI 2.0 and 3.0) and the runtime obeys (a function a flag turns off returns Error with a
+//! log message).
 
 /// The `<CoSimulation>` attributes of FMI 2.0 section 4.3.1.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -33,8 +34,83 @@ pub const CO_SIMULATION: CoSimulationCapabilities = CoSimulationCapabilities {
     provides_directional_derivative: false,
 };
 
+/// The `<ModelExchange>` attributes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ModelExchangeCapabilities {
+    pub needs_execution_tool: bool,
+    /// The model acts on fmi2/fmi3CompletedIntegratorStep (it checks its warnings there).
+    pub needs_completed_integrator_step: bool,
+    pub can_be_instantiated_only_once_per_process: bool,
+    pub can_not_use_memory_management_functions: bool,
+    pub can_get_and_set_fmu_state: bool,
+    pub can_serialize_fmu_state: bool,
+    pub provides_directional_derivative: bool,
+}
+
+/// What this layer implements for every model that offers Model Exchange.
+pub const MODEL_EXCHANGE: ModelExchangeCapabilities = ModelExchangeCapabilities {
+    needs_execution_tool: false,
+    needs_completed_integrator_step: true,
+    can_be_instantiated_only_once_per_process: false,
+    can_not_use_memory_management_functions: true,
+    can_get_and_set_fmu_state: true,
+    can_serialize_fmu_state: true,
+    provides_directional_derivative: false,
+};
+
+impl ModelExchangeCapabilities {
+    /// FMI 2.0's attributes in the order of the schema.
+    pub fn attributes(&self) -> Vec<(&'static str, String)> {
+        vec![
+            ("needsExecutionTool", self.needs_execution_tool.to_string()),
+            ("completedIntegratorStepNotNeeded", (!self.needs_completed_integrator_step).to_string()),
+            ("canBeInstantiatedOnlyOncePerProcess", self.can_be_instantiated_only_once_per_process.to_string()),
+            ("canNotUseMemoryManagementFunctions", self.can_not_use_memory_management_functions.to_string()),
+            ("canGetAndSetFMUstate", self.can_get_and_set_fmu_state.to_string()),
+            ("canSerializeFMUstate", self.can_serialize_fmu_state.to_string()),
+            ("providesDirectionalDerivative", self.provides_directional_derivative.to_string()),
+        ]
+    }
+
+    /// FMI 3.0's attributes in the order of the schema.
+    pub fn attributes3(&self) -> Vec<(&'static str, String)> {
+        vec![
+            ("needsExecutionTool", self.needs_execution_tool.to_string()),
+            ("canBeInstantiatedOnlyOncePerProcess", self.can_be_instantiated_only_once_per_process.to_string()),
+            ("canGetAndSetFMUState", self.can_get_and_set_fmu_state.to_string()),
+            ("canSerializeFMUState", self.can_serialize_fmu_state.to_string()),
+            ("providesDirectionalDerivatives", self.provides_directional_derivative.to_string()),
+            ("providesAdjointDerivatives", "false".to_string()),
+            ("providesPerElementDependencies", "false".to_string()),
+            ("needsCompletedIntegratorStep", self.needs_completed_integrator_step.to_string()),
+            ("providesEvaluateDiscreteStates", "false".to_string()),
+        ]
+    }
+}
+
 impl CoSimulationCapabilities {
-    /// The attributes in the order of the schema, as (name, value) text.
+    /// FMI 3.0's attributes in the order of the schema. FMI 3.0 adds event mode, early return
+    /// and intermediate updates, none of which this layer offers.
+    pub fn attributes3(&self) -> Vec<(&'static str, String)> {
+        vec![
+            ("needsExecutionTool", self.needs_execution_tool.to_string()),
+            ("canBeInstantiatedOnlyOncePerProcess", self.can_be_instantiated_only_once_per_process.to_string()),
+            ("canGetAndSetFMUState", self.can_get_and_set_fmu_state.to_string()),
+            ("canSerializeFMUState", self.can_serialize_fmu_state.to_string()),
+            ("providesDirectionalDerivatives", self.provides_directional_derivative.to_string()),
+            ("providesAdjointDerivatives", "false".to_string()),
+            ("providesPerElementDependencies", "false".to_string()),
+            ("providesEvaluateDiscreteStates", "false".to_string()),
+            ("canHandleVariableCommunicationStepSize", self.can_handle_variable_communication_step_size.to_string()),
+            ("maxOutputDerivativeOrder", self.max_output_derivative_order.to_string()),
+            ("providesIntermediateUpdate", "false".to_string()),
+            ("mightReturnEarlyFromDoStep", "false".to_string()),
+            ("canReturnEarlyAfterIntermediateUpdate", "false".to_string()),
+            ("hasEventMode", "false".to_string()),
+        ]
+    }
+
+    /// FMI 2.0's attributes in the order of the schema, as (name, value) text.
     pub fn attributes(&self) -> Vec<(&'static str, String)> {
         vec![
             ("needsExecutionTool", self.needs_execution_tool.to_string()),

@@ -1,6 +1,6 @@
 //! What a model provides to the FMI layer: one trait, no FFI types.
 
-use crate::variables::VarSpec;
+use crate::variables::{Table, VarSpec};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 use std::fmt::{self, Debug, Display};
@@ -126,4 +126,48 @@ pub trait Model: Clone + Serialize + DeserializeOwned + Send + 'static {
     /// with the layer's clock (`elapsed`, the time since the start the state was saved at), and
     /// holds finite values, so that stepping it cannot misbehave.
     fn check_state(&self, settings: &Self::Settings, elapsed: f64) -> Result<(), Self::Error>;
+
+    // ----- Model Exchange (optional) ---------------------------------------------------------
+    //
+    // The importer's integrator owns time and the continuous states. The states are the table's
+    // rows with `Role::State` (read by their getters, written by their setters, in value-reference
+    // order), their derivatives the rows with `Role::Derivative`. The layer calls `evaluate`
+    // before it reads outputs or derivatives after time, states or inputs changed.
+
+    /// The model offers Model Exchange (its table has the state and derivative rows).
+    const MODEL_EXCHANGE: bool = false;
+
+    /// Settings that Model Exchange cannot run (refused when initialization ends), e.g. noise
+    /// that is tied to the model's own integration grid.
+    fn check_exchange(_settings: &Self::Settings) -> Result<(), Self::Error> {
+        Ok(())
+    }
+
+    /// Model Exchange: from now on the run is at `elapsed` seconds after the start, under the
+    /// inputs of `settings`, with the continuous states as last set; outputs follow.
+    fn evaluate(&mut self, _settings: &Self::Settings, _elapsed: f64) {}
+
+    /// Model Exchange: the derivatives of the continuous states at the evaluated point, in
+    /// state-vector order.
+    fn derivatives(&self, _dx: &mut [f64]) {}
+
+    /// Model Exchange: an event instant at the evaluated point: acts on what is due (time events,
+    /// discrete inputs) and returns the next time event, as elapsed time, if there is one.
+    fn event_update(
+        &mut self,
+        _settings: &Self::Settings,
+        _log: &mut dyn EventLog,
+    ) -> Result<Option<f64>, Self::Error> {
+        Ok(None)
+    }
+
+    /// Model Exchange: the value references that the derivative of state `k` (state-vector
+    /// order) depends on, among the states and inputs, for ModelStructure; `None`: on all.
+    fn dependencies(_structure: Self::Structure, _table: &Table<Self>, _k: usize) -> Option<Vec<u32>> {
+        None
+    }
+
+    /// Model Exchange: the importer accepted an integrator step ending at the evaluated point
+    /// (the model may warn here, as it does after a co-simulation step).
+    fn completed_integrator_step(&mut self, _settings: &Self::Settings, _log: &mut dyn EventLog) {}
 }

@@ -13,4 +13,4 @@ pub mod motion;
 pub use fmu::MovingTarget;
 
 #[cfg(any(test, feature = "fmu"))]
-fmi_export::export_fmi2!(crate::fmu::MovingTarget);
+fmi_export::export_fmi!(crate::fmu::MovingTarget);

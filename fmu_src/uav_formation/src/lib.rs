@@ -17,4 +17,4 @@ pub mod model;
 pub use fmu::UavFormation;
 
 #[cfg(any(test, feature = "fmu"))]
-fmi_export::export_fmi2!(crate::fmu::UavFormation);
+fmi_export::export_fmi!(crate::fmu::UavFormation);

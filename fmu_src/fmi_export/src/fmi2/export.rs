@@ -1,94 +1,17 @@
-//! The guard every instance function goes through, the three functions that take no instance,
-//! and [`export_fmi2!`](crate::export_fmi2), which writes a model's whole C surface.
+//! FMI 2.0's three functions that take no instance, and [`export_fmi2!`](crate::export_fmi2),
+//! which writes a model's whole FMI 2.0 C surface.
 
-use super::calls::Call;
-use super::instance::Instance;
-use super::logger::{LogCategory, Logger};
-use super::registry::{self, Slot};
-use super::state_machine::ModelState;
-use super::status::{FmiError, Status};
+use crate::instance::Instance;
+use crate::logger::{LogCategory, Logger, Sink};
 use crate::model::Model;
+use crate::registry::{self, Slot};
+use crate::state_machine::Interface;
+use crate::status::{Fmi, FmiError, Status};
 use fmi_sys::fmi2::*;
 use std::ffi::{CString, c_char};
-use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::panic::catch_unwind;
 use std::ptr::null_mut;
-use std::sync::{Arc, Mutex, TryLockError};
-
-/// The one guard: live-instance lookup (never a dereference of the importer's pointer), the
-/// instance's lock, the allowed states, logging of the call and of its error, and
-/// `catch_unwind`, so that no panic crosses the C boundary. A refused call leaves the instance as
-/// it was; a failure or a panic puts it in the error state.
-///
-/// # Safety
-/// `body` may dereference the raw pointers of its call as FMI 2.0 defines them.
-pub unsafe fn guard<M: Model>(
-    c: fmi2Component,
-    call: Call,
-    arguments: &dyn Fn() -> String,
-    body: impl FnOnce(&mut Instance<M>) -> Result<(), FmiError>,
-) -> fmi2Status {
-    let Some(slot) = registry::lookup::<M>(c) else {
-        return Status::Error.code(); // not a live instance of this FMU: nothing to log to
-    };
-    let name = call.name();
-    let logger = &slot.logger;
-    let mut inst = match slot.instance.try_lock() {
-        Ok(inst) => inst,
-        Err(TryLockError::Poisoned(poisoned)) => poisoned.into_inner(),
-        Err(TryLockError::WouldBlock) => {
-            logger.log(
-                Status::Error,
-                LogCategory::StatusError,
-                &format!("{name}: refused: another call on this instance has not returned (an instance must not be called from two threads at once or from its own logger)"),
-            );
-            return Status::Error.code();
-        }
-    };
-    let allowed = call.allowed();
-    if !allowed.contains(inst.state) {
-        let message = if allowed.is_empty() {
-            format!("{name}: this FMU implements FMI 2.0 Co-Simulation only; Model Exchange functions are refused")
-        } else {
-            format!("{name} is not allowed in state {:?} (FMI 2.0 section 4.2.4)", inst.state)
-        };
-        logger.log(Status::Error, LogCategory::StatusError, &message);
-        return Status::Error.code();
-    }
-    if logger.is_enabled(LogCategory::Calls) {
-        logger.log(Status::Ok, LogCategory::Calls, &arguments());
-    }
-    inst.warned = false;
-    let status = match catch_unwind(AssertUnwindSafe(|| body(&mut inst))) {
-        Ok(Ok(())) if inst.warned => Status::Warning,
-        Ok(Ok(())) => Status::Ok,
-        Ok(Err(e)) => {
-            if e.enters_error_state {
-                inst.state = ModelState::Error;
-            }
-            logger.log(e.status, LogCategory::of_status(e.status), &format!("{name}: {}", e.message));
-            e.status
-        }
-        Err(panic) => {
-            let what = panic
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| panic.downcast_ref::<String>().cloned())
-                .unwrap_or_default();
-            inst.state = ModelState::Error;
-            logger.log(
-                Status::Error,
-                LogCategory::StatusError,
-                &format!("{name}: internal error ({what}); the instance is now in the error state"),
-            );
-            Status::Error
-        }
-    };
-    if inst.free_requested {
-        drop(inst);
-        registry::unregister(c);
-    }
-    status.code()
-}
+use std::sync::{Arc, Mutex};
 
 pub fn types_platform() -> *const c_char {
     fmi2TypesPlatform.as_ptr().cast()
@@ -132,9 +55,10 @@ unsafe fn instantiate_unguarded<M: Model>(
     if callbacks.logger.is_none() {
         return null_mut(); // FMI 2.0 requires a logger; without one no error could be reported
     }
-    let name = unsafe { super::ffi::optional_string(instance_name) };
+    let name = unsafe { crate::ffi::optional_string(instance_name) };
     let c_name = name.as_deref().and_then(|n| CString::new(n).ok()).unwrap_or_else(|| c"?".to_owned());
-    let logger = Arc::new(Logger::new(&callbacks, c_name, logging_on));
+    let logger =
+        Arc::new(Logger::new(Sink::Fmi2(callbacks.logger, callbacks.componentEnvironment), c_name, logging_on));
     let fail = |message: &str| {
         logger.log(Status::Error, LogCategory::StatusError, &format!("fmi2Instantiate: {message}"));
         null_mut()
@@ -142,11 +66,15 @@ unsafe fn instantiate_unguarded<M: Model>(
     if name.as_ref().is_none_or(|n| n.is_empty()) {
         return fail("instanceName must be a non-empty string");
     }
-    if fmu_type != fmi2Type_fmi2CoSimulation {
-        return fail("fmuType must be fmi2CoSimulation: this FMU implements FMI 2.0 Co-Simulation only");
-    }
-    let given_guid = unsafe { super::ffi::optional_string(fmu_guid) }.unwrap_or_default();
-    match Instance::<M>::new(logger.clone(), &given_guid) {
+    let interface = if fmu_type == fmi2Type_fmi2CoSimulation {
+        Interface::CoSimulation
+    } else if fmu_type == fmi2Type_fmi2ModelExchange {
+        Interface::ModelExchange
+    } else {
+        return fail(&format!("fmuType = {fmu_type} is neither fmi2ModelExchange nor fmi2CoSimulation"));
+    };
+    let given_guid = unsafe { crate::ffi::optional_string(fmu_guid) }.unwrap_or_default();
+    match Instance::<M>::new(logger.clone(), interface, Fmi::V2, &given_guid) {
         Ok(instance) => registry::register(registry::reserve(), Slot { logger, instance: Mutex::new(instance) }),
         Err(e) => fail(&e.message),
     }
@@ -157,10 +85,9 @@ pub fn status_not_available(kind: fmi2StatusKind) -> FmiError {
     FmiError::discard(format!("status kind {kind} is not available: fmi2DoStep never returns fmi2Pending"))
 }
 
-/// Exports model `$model` as an FMI 2.0 Co-Simulation library: every function of the standard,
-/// each checked against the header's signature at compile time. Invoke it once, at the root of
-/// the crate that is built as the FMU's `cdylib` (behind a cargo feature, so that two models
-/// can still be linked into one test or tool binary).
+/// Exports model `$model` as an FMI 2.0 library (Co-Simulation, and Model Exchange if the model
+/// offers it): every function of the standard, each checked against the header's signature at
+/// compile time. [`export_fmi!`](crate::export_fmi) invokes it with its FMI 3.0 counterpart.
 #[macro_export]
 macro_rules! export_fmi2 {
     ($model:ty) => {
@@ -202,7 +129,7 @@ macro_rules! export_fmi2 {
             const _: fmi2GetVersionTYPE = Some(fmi2GetVersion);
             const _: fmi2InstantiateTYPE = Some(fmi2Instantiate);
 
-            $crate::fmi2_functions!(__fmi2_export_functions { M });
+            $crate::fmi2_functions!(__fmi_export_functions { M, fmi2, fmi2Component, code });
         }
     };
 }

@@ -3,7 +3,8 @@
 //! set of states it is allowed in, and its body. [`Call`](super::calls::Call) and its state table
 //! are generated from this list, and so is every exported function (by
 //! [`export_fmi2!`](crate::export_fmi2)); fmi2GetTypesPlatform, fmi2GetVersion and
-//! fmi2Instantiate, which take no instance, are in `export.rs`.
+//! fmi2Instantiate, which take no instance, are in `export.rs`. The allowed sets are in
+//! [`sets`](super::sets).
 //!
 //! A body runs inside the guard (live-instance lookup, state check, call logging, panic
 //! catching) with `inst: &mut Instance<M>`; it returns `FmiResult`. Arguments keep the names of
@@ -18,7 +19,7 @@ macro_rules! fmi2_functions {
         // ----- common functions ------------------------------------------------------------
         fmi2SetDebugLogging(loggingOn: fmi2Boolean, nCategories: usize, categories: *const fmi2String)
             in ALL_BUT_FATAL => |inst| {
-                let names = $crate::fmi2::ffi::strings(categories, nCategories, "categories")?;
+                let names = $crate::ffi::strings(categories, nCategories, "categories")?;
                 inst.set_debug_logging(loggingOn != 0, &names)
             };
         fmi2FreeInstance() -> void in SETTLED => |inst| inst.free();
@@ -31,23 +32,23 @@ macro_rules! fmi2_functions {
             );
         fmi2EnterInitializationMode() in INSTANTIATED => |inst| inst.enter_initialization_mode();
         fmi2ExitInitializationMode() in INITIALIZATION_MODE => |inst| inst.exit_initialization_mode();
-        fmi2Terminate() in STEP_COMPLETE_OR_FAILED => |inst| inst.terminate();
+        fmi2Terminate() in TERMINABLE => |inst| inst.terminate();
         fmi2Reset() in SETTLED => |inst| inst.reset();
 
         fmi2GetReal(vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Real)
             in READABLE => |inst| inst.get_real(
-                $crate::fmi2::ffi::slice(vr, nvr, "vr")?,
-                $crate::fmi2::ffi::slice_mut(value, nvr, "value")?,
+                $crate::ffi::slice(vr, nvr, "vr")?,
+                $crate::ffi::slice_mut(value, nvr, "value")?,
             );
         fmi2GetInteger(vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Integer)
             in READABLE => |inst| inst.get_integer(
-                $crate::fmi2::ffi::slice(vr, nvr, "vr")?,
-                $crate::fmi2::ffi::slice_mut(value, nvr, "value")?,
+                $crate::ffi::slice(vr, nvr, "vr")?,
+                $crate::ffi::slice_mut(value, nvr, "value")?,
             );
         fmi2GetBoolean(vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Boolean)
             in READABLE => |inst| {
-                let vrs = $crate::fmi2::ffi::slice(vr, nvr, "vr")?;
-                let out = $crate::fmi2::ffi::slice_mut(value, nvr, "value")?;
+                let vrs = $crate::ffi::slice(vr, nvr, "vr")?;
+                let out = $crate::ffi::slice_mut(value, nvr, "value")?;
                 let mut values = vec![false; nvr];
                 inst.get_boolean(vrs, &mut values)?;
                 for (slot, v) in out.iter_mut().zip(values) {
@@ -57,36 +58,36 @@ macro_rules! fmi2_functions {
             };
         fmi2GetString(vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2String)
             in READABLE => |inst| {
-                $crate::fmi2::ffi::slice_mut(value, nvr, "value")?;
-                inst.refuse_string($crate::fmi2::ffi::slice(vr, nvr, "vr")?)
+                $crate::ffi::slice_mut(value, nvr, "value")?;
+                inst.refuse_type($crate::ffi::slice(vr, nvr, "vr")?, "String")
             };
         fmi2SetReal(vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Real)
             in WRITABLE => |inst| inst.set_real(
-                $crate::fmi2::ffi::slice(vr, nvr, "vr")?,
-                $crate::fmi2::ffi::slice(value, nvr, "value")?,
+                $crate::ffi::slice(vr, nvr, "vr")?,
+                $crate::ffi::slice(value, nvr, "value")?,
             );
         fmi2SetInteger(vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Integer)
             in WRITABLE => |inst| inst.set_integer(
-                $crate::fmi2::ffi::slice(vr, nvr, "vr")?,
-                $crate::fmi2::ffi::slice(value, nvr, "value")?,
+                $crate::ffi::slice(vr, nvr, "vr")?,
+                $crate::ffi::slice(value, nvr, "value")?,
             );
         fmi2SetBoolean(vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Boolean)
             in WRITABLE => |inst| {
                 let values: Vec<bool> =
-                    $crate::fmi2::ffi::slice(value, nvr, "value")?.iter().map(|&b| b != 0).collect();
-                inst.set_boolean($crate::fmi2::ffi::slice(vr, nvr, "vr")?, &values)
+                    $crate::ffi::slice(value, nvr, "value")?.iter().map(|&b| b != 0).collect();
+                inst.set_boolean($crate::ffi::slice(vr, nvr, "vr")?, &values)
             };
         fmi2SetString(vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2String)
             in WRITABLE => |inst| {
-                $crate::fmi2::ffi::slice(value, nvr, "value")?;
-                inst.refuse_string($crate::fmi2::ffi::slice(vr, nvr, "vr")?)
+                $crate::ffi::slice(value, nvr, "value")?;
+                inst.refuse_type($crate::ffi::slice(vr, nvr, "vr")?, "String")
             };
 
         fmi2GetFMUstate(FMUstate: *mut fmi2FMUstate) in SETTLED => |inst| {
-            $crate::fmi2::ffi::not_null(FMUstate, "FMUstate")?;
+            $crate::ffi::not_null(FMUstate, "FMUstate")?;
             let existing = *FMUstate;
             let handle = inst.get_fmu_state((!existing.is_null()).then(|| existing.addr()))?;
-            $crate::fmi2::ffi::write(FMUstate, ::std::ptr::without_provenance_mut(handle), "FMUstate")
+            $crate::ffi::write(FMUstate, ::std::ptr::without_provenance_mut(handle), "FMUstate")
         };
         fmi2SetFMUstate(FMUstate: fmi2FMUstate) in SETTLED => |inst| inst.set_fmu_state(FMUstate.addr());
         fmi2FreeFMUstate(FMUstate: *mut fmi2FMUstate) in SETTLED => |inst| {
@@ -94,86 +95,110 @@ macro_rules! fmi2_functions {
                 return Ok(()); // nothing to free
             }
             inst.free_fmu_state((*FMUstate).addr())?;
-            $crate::fmi2::ffi::write(FMUstate, ::std::ptr::null_mut(), "FMUstate")
+            $crate::ffi::write(FMUstate, ::std::ptr::null_mut(), "FMUstate")
         };
         fmi2SerializedFMUstateSize(FMUstate: fmi2FMUstate, size: *mut usize) in SETTLED => |inst| {
             let bytes = inst.serialize_fmu_state(FMUstate.addr())?;
-            $crate::fmi2::ffi::write(size, bytes.len(), "size")
+            $crate::ffi::write(size, bytes.len(), "size")
         };
         fmi2SerializeFMUstate(FMUstate: fmi2FMUstate, serializedState: *mut fmi2Byte, size: usize)
             in SETTLED => |inst| {
                 let bytes = inst.serialize_fmu_state(FMUstate.addr())?;
                 if size < bytes.len() {
-                    return Err($crate::fmi2::status::FmiError::refused(format!(
+                    return Err($crate::status::FmiError::refused(format!(
                         "size = {size} is smaller than fmi2SerializedFMUstateSize = {}",
                         bytes.len()
                     )));
                 }
-                let out = $crate::fmi2::ffi::slice_mut(serializedState.cast::<u8>(), bytes.len(), "serializedState")?;
+                let out = $crate::ffi::slice_mut(serializedState.cast::<u8>(), bytes.len(), "serializedState")?;
                 out.copy_from_slice(&bytes);
                 Ok(())
             };
         fmi2DeSerializeFMUstate(serializedState: *const fmi2Byte, size: usize, FMUstate: *mut fmi2FMUstate)
             in SETTLED => |inst| {
-                $crate::fmi2::ffi::not_null(FMUstate, "FMUstate")?;
-                let bytes = $crate::fmi2::ffi::slice(serializedState.cast::<u8>(), size, "serializedState")?;
+                $crate::ffi::not_null(FMUstate, "FMUstate")?;
+                let bytes = $crate::ffi::slice(serializedState.cast::<u8>(), size, "serializedState")?;
                 let handle = inst.deserialize_fmu_state(bytes)?;
-                $crate::fmi2::ffi::write(FMUstate, ::std::ptr::without_provenance_mut(handle), "FMUstate")
+                $crate::ffi::write(FMUstate, ::std::ptr::without_provenance_mut(handle), "FMUstate")
             };
         fmi2GetDirectionalDerivative(vUnknown_ref: *const fmi2ValueReference, nUnknown: usize,
                                      vKnown_ref: *const fmi2ValueReference, nKnown: usize,
                                      dvKnown: *const fmi2Real, dvUnknown: *mut fmi2Real)
-            in READABLE => |inst| $crate::fmi2::status::capability(
+            in READABLE => |inst| $crate::status::capability(
                 $crate::CO_SIMULATION.provides_directional_derivative,
                 "providesDirectionalDerivative = false",
             );
 
-        // ----- model exchange: this layer serves co-simulation only --------------------------
-        fmi2EnterEventMode() in MODEL_EXCHANGE => |inst| Ok(());
-        fmi2NewDiscreteStates(fmi2eventInfo: *mut fmi2EventInfo) in MODEL_EXCHANGE => |inst| Ok(());
-        fmi2EnterContinuousTimeMode() in MODEL_EXCHANGE => |inst| Ok(());
+        // ----- model exchange ----------------------------------------------------------------
+        fmi2EnterEventMode() in EVENT_OR_CONTINUOUS => |inst| inst.enter_event_mode();
+        fmi2NewDiscreteStates(fmi2eventInfo: *mut fmi2EventInfo) in EVENT_MODE => |inst| {
+            $crate::ffi::not_null(fmi2eventInfo, "fmi2eventInfo")?;
+            let info = inst.update_discrete_states()?;
+            let next = info.next_event_time;
+            let event_info = fmi2EventInfo {
+                newDiscreteStatesNeeded: fmi2False as fmi2Boolean,
+                terminateSimulation: fmi2False as fmi2Boolean,
+                nominalsOfContinuousStatesChanged: fmi2False as fmi2Boolean,
+                valuesOfContinuousStatesChanged: fmi2False as fmi2Boolean,
+                nextEventTimeDefined: fmi2Boolean::from(next.is_some()),
+                nextEventTime: next.unwrap_or(0.0),
+            };
+            $crate::ffi::write(fmi2eventInfo, event_info, "fmi2eventInfo")
+        };
+        fmi2EnterContinuousTimeMode() in EVENT_MODE => |inst| inst.enter_continuous_time_mode();
         fmi2CompletedIntegratorStep(noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
                                     enterEventMode: *mut fmi2Boolean, terminateSimulation: *mut fmi2Boolean)
-            in MODEL_EXCHANGE => |inst| Ok(());
-        fmi2SetTime(time: fmi2Real) in MODEL_EXCHANGE => |inst| Ok(());
-        fmi2SetContinuousStates(x: *const fmi2Real, nx: usize) in MODEL_EXCHANGE => |inst| Ok(());
-        fmi2GetDerivatives(derivatives: *mut fmi2Real, nx: usize) in MODEL_EXCHANGE => |inst| Ok(());
-        fmi2GetEventIndicators(eventIndicators: *mut fmi2Real, ni: usize) in MODEL_EXCHANGE => |inst| Ok(());
-        fmi2GetContinuousStates(x: *mut fmi2Real, nx: usize) in MODEL_EXCHANGE => |inst| Ok(());
-        fmi2GetNominalsOfContinuousStates(x_nominal: *mut fmi2Real, nx: usize) in MODEL_EXCHANGE => |inst| Ok(());
+            in CONTINUOUS_TIME_MODE => |inst| {
+                $crate::ffi::not_null(enterEventMode, "enterEventMode")?;
+                $crate::ffi::not_null(terminateSimulation, "terminateSimulation")?;
+                inst.completed_integrator_step()?;
+                $crate::ffi::write(enterEventMode, fmi2False as fmi2Boolean, "enterEventMode")?;
+                $crate::ffi::write(terminateSimulation, fmi2False as fmi2Boolean, "terminateSimulation")
+            };
+        fmi2SetTime(time: fmi2Real) in EVENT_OR_CONTINUOUS => |inst| inst.set_time(time);
+        fmi2SetContinuousStates(x: *const fmi2Real, nx: usize) in CONTINUOUS_TIME_MODE
+            => |inst| inst.set_continuous_states($crate::ffi::slice(x, nx, "x")?);
+        fmi2GetDerivatives(derivatives: *mut fmi2Real, nx: usize) in ME_DERIVATIVES
+            => |inst| inst.get_derivatives($crate::ffi::slice_mut(derivatives, nx, "derivatives")?);
+        fmi2GetEventIndicators(eventIndicators: *mut fmi2Real, ni: usize) in ME_STATES
+            => |inst| inst.check_event_indicators(ni);
+        fmi2GetContinuousStates(x: *mut fmi2Real, nx: usize) in ME_STATES
+            => |inst| inst.get_continuous_states($crate::ffi::slice_mut(x, nx, "x")?);
+        fmi2GetNominalsOfContinuousStates(x_nominal: *mut fmi2Real, nx: usize) in ME_NOMINALS
+            => |inst| inst.get_nominals($crate::ffi::slice_mut(x_nominal, nx, "x_nominal")?);
 
         // ----- co-simulation ---------------------------------------------------------------
         fmi2SetRealInputDerivatives(vr: *const fmi2ValueReference, nvr: usize, order: *const fmi2Integer,
                                     value: *const fmi2Real)
-            in WRITABLE => |inst| $crate::fmi2::status::capability(
+            in CS_WRITABLE => |inst| $crate::status::capability(
                 $crate::CO_SIMULATION.can_interpolate_inputs,
                 "canInterpolateInputs = false (inputs are held over a step)",
             );
         fmi2GetRealOutputDerivatives(vr: *const fmi2ValueReference, nvr: usize, order: *const fmi2Integer,
                                      value: *mut fmi2Real)
-            in AFTER_A_STEP => |inst| $crate::fmi2::status::capability(
+            in AFTER_A_STEP => |inst| $crate::status::capability(
                 $crate::CO_SIMULATION.max_output_derivative_order > 0,
                 "maxOutputDerivativeOrder = 0",
             );
         fmi2DoStep(currentCommunicationPoint: fmi2Real, communicationStepSize: fmi2Real,
                    noSetFMUStatePriorToCurrentPoint: fmi2Boolean)
             in STEP_COMPLETE => |inst| inst.do_step(currentCommunicationPoint, communicationStepSize);
-        fmi2CancelStep() in STEP_IN_PROGRESS => |inst| $crate::fmi2::status::capability(
+        fmi2CancelStep() in STEP_IN_PROGRESS => |inst| $crate::status::capability(
             $crate::CO_SIMULATION.can_run_asynchronuously,
             "canRunAsynchronuously = false",
         );
         fmi2GetStatus(s: fmi2StatusKind, value: *mut fmi2Status) in STATUS_QUERY => |inst| {
-            $crate::fmi2::ffi::not_null(value, "value")?;
+            $crate::ffi::not_null(value, "value")?;
             Err($crate::fmi2::export::status_not_available(s))
         };
         fmi2GetRealStatus(s: fmi2StatusKind, value: *mut fmi2Real) in STATUS_QUERY => |inst| {
             if s != fmi2StatusKind_fmi2LastSuccessfulTime {
                 return Err($crate::fmi2::export::status_not_available(s));
             }
-            $crate::fmi2::ffi::write(value, inst.last_successful_time(), "value")
+            $crate::ffi::write(value, inst.last_successful_time(), "value")
         };
         fmi2GetIntegerStatus(s: fmi2StatusKind, value: *mut fmi2Integer) in STATUS_QUERY => |inst| {
-            $crate::fmi2::ffi::not_null(value, "value")?;
+            $crate::ffi::not_null(value, "value")?;
             Err($crate::fmi2::export::status_not_available(s))
         };
         fmi2GetBooleanStatus(s: fmi2StatusKind, value: *mut fmi2Boolean) in STATUS_QUERY => |inst| {
@@ -181,97 +206,12 @@ macro_rules! fmi2_functions {
                 return Err($crate::fmi2::export::status_not_available(s));
             }
             // The FMU never asks the master to end the simulation.
-            $crate::fmi2::ffi::write(value, fmi2False as fmi2Boolean, "value")
+            $crate::ffi::write(value, fmi2False as fmi2Boolean, "value")
         };
         fmi2GetStringStatus(s: fmi2StatusKind, value: *mut fmi2String) in STATUS_QUERY => |inst| {
-            $crate::fmi2::ffi::not_null(value, "value")?;
+            $crate::ffi::not_null(value, "value")?;
             Err($crate::fmi2::export::status_not_available(s))
         };
         }
     };
-}
-
-/// Defines [`Call`](super::calls::Call) from the list: one variant per function, its allowed
-/// states and its C name.
-#[doc(hidden)]
-#[macro_export]
-macro_rules! __fmi2_define_calls {
-    ({} $( $name:ident ( $($arg:ident : $ty:ty),* $(,)? ) $(-> $void:ident)? in $allowed:ident
-           => |$inst:ident| $body:expr ; )*) => {
-        /// An FMI 2.0 function that takes an instance.
-        #[allow(non_camel_case_types)]
-        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-        pub enum Call { $($name),* }
-
-        impl Call {
-            pub const ALL: &'static [Call] = &[$(Call::$name),*];
-
-            /// The standard's table of the states the call is allowed in.
-            pub const fn allowed(self) -> $crate::fmi2::state_machine::StateSet {
-                match self { $(Call::$name => $crate::fmi2::state_machine::sets::$allowed),* }
-            }
-
-            /// The C name, for log messages.
-            pub const fn name(self) -> &'static str {
-                match self { $(Call::$name => stringify!($name)),* }
-            }
-        }
-    };
-}
-
-/// Generates every exported function of the list for model `$M`.
-#[doc(hidden)]
-#[macro_export]
-macro_rules! __fmi2_export_functions {
-    ({ $M:ty } $( $name:ident ( $($arg:ident : $ty:ty),* $(,)? ) $(-> $void:ident)? in $allowed:ident
-           => |$inst:ident| $body:expr ; )*) => {
-        $( $crate::__fmi2_export_one! { $M; $name ( $($arg : $ty),* ) $(-> $void)? => |$inst| $body } )*
-    };
-}
-
-#[doc(hidden)]
-#[macro_export]
-macro_rules! __fmi2_export_one {
-    ($M:ty; $name:ident ( $($arg:ident : $ty:ty),* ) -> void => |$inst:ident| $body:expr) => {
-        /// # Safety
-        /// Arguments as FMI 2.0 defines them.
-        #[unsafe(no_mangle)]
-        pub unsafe extern "C" fn $name(c: fmi2Component, $($arg: $ty),*) {
-            let _ = unsafe {
-                $crate::fmi2::export::guard::<$M>(
-                    c,
-                    $crate::fmi2::calls::Call::$name,
-                    &|| $crate::__fmi2_arguments!($name $(, $arg)*),
-                    |$inst| $body,
-                )
-            };
-        }
-        $crate::paste::paste! { const _: [<$name TYPE>] = Some($name); }
-    };
-    ($M:ty; $name:ident ( $($arg:ident : $ty:ty),* ) => |$inst:ident| $body:expr) => {
-        /// # Safety
-        /// Arguments as FMI 2.0 defines them.
-        #[unsafe(no_mangle)]
-        pub unsafe extern "C" fn $name(c: fmi2Component, $($arg: $ty),*) -> fmi2Status {
-            unsafe {
-                $crate::fmi2::export::guard::<$M>(
-                    c,
-                    $crate::fmi2::calls::Call::$name,
-                    &|| $crate::__fmi2_arguments!($name $(, $arg)*),
-                    |$inst| $body,
-                )
-            }
-        }
-        $crate::paste::paste! { const _: [<$name TYPE>] = Some($name); }
-    };
-}
-
-/// "fmi2DoStep(currentCommunicationPoint = 0.0, communicationStepSize = 0.1, ...)" for logCalls.
-#[doc(hidden)]
-#[macro_export]
-macro_rules! __fmi2_arguments {
-    ($name:ident $(, $arg:ident)*) => {{
-        let parts: &[String] = &[$(format!("{} = {:?}", stringify!($arg), $arg)),*];
-        format!("{}({})", stringify!($name), parts.join(", "))
-    }};
 }

@@ -1,148 +1,17 @@
-//! The layer exercised through its C surface with a small model of its own (first-order decay,
+//! The layer exercised through its FMI 2.0 C surface with its test model (first-order decay,
 //! x' = -k (x - u), solved exactly), the way a hostile importer would call it: stale and made-up
 //! handles, double frees, re-entrant calls, panics and failures inside the model, corrupted
 //! serialized states, epoch start times, capability refusals and the logging categories.
 
-use crate::fmi2::registry;
-use crate::variables::units::{ONE, SECOND};
-use crate::variables::{Access, Choices, Rule, Table, VarSpec, Variability};
-use crate::{DefaultExperiment, EventLog, LogKind, Model, ModelInfo, StepError};
+use crate::Model;
+use crate::registry;
+use crate::test_model::__fmi2_exports::*;
+use crate::test_model::{Decay, Settings};
+use crate::variables::Table;
 use fmi_sys::fmi2::*;
-use serde::{Deserialize, Serialize};
 use std::ffi::{CStr, CString, c_void};
 use std::ptr::{null, null_mut};
 use std::sync::Mutex;
-
-/// What a step of the test model does besides decaying.
-const BEHAVIOUR: Choices =
-    Choices { type_name: "Behaviour", items: &[(0, "decay"), (1, "panic"), (2, "fail"), (3, "warn"), (4, "refuse")] };
-
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-struct Settings {
-    k: f64,
-    x0: f64,
-    u: f64,
-    behaviour: i32,
-    gains: Vec<f64>,
-}
-
-#[derive(Clone, Debug, Serialize, Deserialize)]
-struct Decay {
-    x: f64,
-    elapsed: f64,
-}
-
-#[derive(Debug, thiserror::Error)]
-enum DecayError {
-    #[error("k = {0} must not exceed 100 x0 = {1}")]
-    Gain(f64, f64),
-    #[error("the model failed on purpose")]
-    Failed,
-    #[error("the step was refused on purpose")]
-    Refused,
-    #[error("gains has {0} elements, not 2")]
-    Shape(usize),
-    #[error("the run is at {0} s, the clock at {1} s")]
-    Clock(f64, f64),
-}
-
-/// The unit of k.
-const PER_SECOND: crate::variables::Unit = crate::variables::Unit { name: "1/s", base: &[("s", -1)], display: None };
-
-type Var = VarSpec<Decay>;
-type Acc = Access<Decay>;
-
-impl Model for Decay {
-    type Settings = Settings;
-    type Structure = usize;
-    type Error = DecayError;
-
-    const INFO: ModelInfo = ModelInfo {
-        name: "Decay",
-        package: "fmi_export",
-        description: "x' = -k (x - u)",
-        author: "tests",
-        license: "MIT",
-        copyright: "none",
-        default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 10.0, step_size: 0.1 },
-        documentation: "",
-    };
-
-    fn structure() -> usize {
-        2
-    }
-
-    fn variables(n: usize) -> Vec<Var> {
-        vec![
-            Var::parameter("k", Variability::Tunable, Acc::real(|s, _| s.k, |s, _, x| s.k = x))
-                .unit(&PER_SECOND)
-                .rule(Rule::Positive),
-            Var::parameter("x0", Variability::Fixed, Acc::real(|s, _| s.x0, |s, _, x| s.x0 = x)).unit(&ONE),
-            Var::input("u", Acc::real(|s, _| s.u, |s, _, x| s.u = x)).unit(&ONE),
-            Var::parameter(
-                "behaviour",
-                Variability::Tunable,
-                Acc::integer(|s, _| s.behaviour, |s, _, x| s.behaviour = x),
-            )
-            .rule(Rule::Choice(&BEHAVIOUR)),
-            Var::parameter(
-                "gain[{i}]",
-                Variability::Fixed,
-                Acc::real(|s, i| s.gains.get(i).copied().unwrap_or(0.0), |s, i, x| s.gains[i] = x),
-            )
-            .unit(&ONE)
-            .per(n),
-            Var::output("x", Acc::real_output(|m, _| m.x)).unit(&ONE),
-            Var::output("elapsed", Acc::real_output(|m, _| m.elapsed)).unit(&SECOND),
-        ]
-    }
-
-    fn default_settings(n: usize) -> Settings {
-        Settings { k: 1.0, x0: 1.0, u: 0.0, behaviour: 0, gains: vec![1.0; n] }
-    }
-
-    fn check_settings(s: &Settings) -> Result<(), DecayError> {
-        if s.k > 100.0 * s.x0.abs() { Err(DecayError::Gain(s.k, s.x0)) } else { Ok(()) }
-    }
-
-    fn check_shape(s: &Settings, n: usize) -> Result<(), DecayError> {
-        if s.gains.len() == n { Ok(()) } else { Err(DecayError::Shape(s.gains.len())) }
-    }
-
-    fn instantiate(s: &Settings, _start: f64, log: &mut dyn EventLog) -> Result<Self, DecayError> {
-        if s.behaviour == 3 {
-            log.log(LogKind::Warning, format_args!("a warning at instantiation"));
-        }
-        Ok(Decay { x: s.x0, elapsed: 0.0 })
-    }
-
-    fn retune(&mut self, _: &Settings) {}
-
-    fn step(&mut self, s: &Settings, end: f64, log: &mut dyn EventLog) -> Result<(), StepError<DecayError>> {
-        match s.behaviour {
-            1 => panic!("the model panicked on purpose"),
-            2 => return Err(StepError::Failed(DecayError::Failed)),
-            3 => log.log(LogKind::Warning, format_args!("a warning on purpose")),
-            4 => return Err(StepError::Refused(DecayError::Refused)),
-            _ => {}
-        }
-        let h = end - self.elapsed;
-        self.x = s.u + (self.x - s.u) * (-s.k * h).exp();
-        self.elapsed = end;
-        log.log(LogKind::Event, format_args!("stepped to {end}"));
-        Ok(())
-    }
-
-    fn check_state(&self, _: &Settings, elapsed: f64) -> Result<(), DecayError> {
-        if self.elapsed != elapsed {
-            return Err(DecayError::Clock(self.elapsed, elapsed));
-        }
-        crate::finite::check_finite(self).map_err(|_| DecayError::Failed)
-    }
-}
-
-crate::export_fmi2!(Decay);
-use __fmi2_exports::*;
 
 // ----- an importer ----------------------------------------------------------------------------
 
@@ -392,7 +261,7 @@ fn capabilities_that_are_off_are_refused_by_their_flag() {
         assert!(f.last().contains("maxOutputDerivativeOrder = 0"));
         assert_eq!(fmi2CancelStep(f.c), ERROR, "never in StepInProgress");
         assert_eq!(fmi2GetDerivatives(f.c, null_mut(), 0), ERROR);
-        assert!(f.last().contains("Co-Simulation only"));
+        assert!(f.last().contains("is a Model Exchange function; this instance was instantiated for Co-Simulation"));
     }
 }
 
@@ -518,14 +387,14 @@ fn every_byte_flip_of_a_serialized_state_is_refused_or_harmless() {
 
 #[test]
 fn states_that_could_never_have_been_saved_are_refused() {
-    use crate::fmi2::snapshot::{Clock, Snapshot};
-    use crate::fmi2::state_machine::ModelState;
+    use crate::snapshot::{Clock, Snapshot};
+    use crate::state_machine::ModelState;
     let f = Fmu::new("tags");
     let guid = crate::fmi2::guid_of::<Decay>(2);
     let good = Snapshot::<Decay> {
         state: ModelState::StepComplete,
         settings: Decay::default_settings(2),
-        run: Some(Decay { x: 0.5, elapsed: 1.0 }),
+        run: Some(Decay { x: 0.5, elapsed: 1.0, k: 1.0, u: 0.0 }),
         clock: Clock { start: 0.0, stop: None, elapsed: 1.0 },
     };
     assert_eq!(f.deserialize(&good.to_bytes(&guid).unwrap()).0, OK);
@@ -548,8 +417,14 @@ fn states_that_could_never_have_been_saved_are_refused() {
             Snapshot { settings: Settings { behaviour: 7, ..good.settings.clone() }, ..good.clone() },
         ),
         ("must not exceed", Snapshot { settings: Settings { k: 1e3, ..good.settings.clone() }, ..good.clone() }),
-        ("failed on purpose", Snapshot { run: Some(Decay { x: f64::NAN, elapsed: 1.0 }), ..good.clone() }),
-        ("the run is at 3 s, the clock at 1 s", Snapshot { run: Some(Decay { x: 0.5, elapsed: 3.0 }), ..good.clone() }),
+        (
+            "failed on purpose",
+            Snapshot { run: Some(Decay { x: f64::NAN, elapsed: 1.0, k: 1.0, u: 0.0 }), ..good.clone() },
+        ),
+        (
+            "the run is at 3 s, the clock at 1 s",
+            Snapshot { run: Some(Decay { x: 0.5, elapsed: 3.0, k: 1.0, u: 0.0 }), ..good.clone() },
+        ),
     ];
     for (why, s) in cases {
         let (status, _) = f.deserialize(&s.to_bytes(&guid).unwrap());
@@ -659,17 +534,11 @@ fn a_too_short_or_foreign_buffer_is_not_a_state() {
 
 #[test]
 fn logging_on_switches_every_category_logging_off_keeps_errors() {
-    use crate::fmi2::logger::{LogCategory, Logger};
-    let callbacks = fmi2CallbackFunctions {
-        logger: None,
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: null_mut(),
-    };
-    let on = Logger::new(&callbacks, CString::new("x").unwrap(), true);
+    use crate::logger::{LogCategory, Logger, Sink};
+    let sink = Sink::Fmi2(None, null_mut());
+    let on = Logger::new(sink, CString::new("x").unwrap(), true);
     assert!(LogCategory::ALL.iter().all(|&c| on.is_enabled(c)));
-    let off = Logger::new(&callbacks, CString::new("y").unwrap(), false);
+    let off = Logger::new(sink, CString::new("y").unwrap(), false);
     let enabled: Vec<_> = LogCategory::ALL.iter().filter(|&&c| off.is_enabled(c)).collect();
     assert_eq!(enabled, [&LogCategory::StatusError, &LogCategory::StatusFatal]);
     off.set(LogCategory::Events, true);
@@ -683,14 +552,15 @@ fn logging_on_switches_every_category_logging_off_keeps_errors() {
 fn the_guid_follows_the_interface() {
     let table = Table::<Decay>::of(2);
     let defaults = Decay::default_settings(2);
-    let g = crate::variables::guid(&table, &defaults, 2, "fmi2 cs");
+    let g = crate::variables::guid(&table, &defaults, 2, "fmi2 cs+me");
     assert!(g.starts_with('{') && g.ends_with('}') && g.len() == 38, "{g}");
     assert_eq!(g, crate::fmi2::guid_of::<Decay>(2), "the runtime's GUID is the XML's");
     let other_start = Settings { x0: 2.0, ..defaults.clone() };
-    assert_ne!(g, crate::variables::guid(&table, &other_start, 2, "fmi2 cs"), "a start value is part of it");
-    assert_ne!(g, crate::variables::guid(&Table::<Decay>::of(3), &Decay::default_settings(3), 3, "fmi2 cs"));
-    assert_ne!(g, crate::variables::guid(&table, &defaults, 2, "fmi3 cs"), "so is the interface");
-    let text = crate::variables::interface_text(&table, &defaults, 2, "fmi2 cs");
-    assert!(text.starts_with("Decay fmi2 cs structure=2\n"), "{text}");
+    assert_ne!(g, crate::variables::guid(&table, &other_start, 2, "fmi2 cs+me"), "a start value is part of it");
+    assert_ne!(g, crate::variables::guid(&Table::<Decay>::of(3), &Decay::default_settings(3), 3, "fmi2 cs+me"));
+    assert_ne!(g, crate::fmi3::instantiation_token::<Decay>(2), "so is the FMI version");
+    assert_ne!(g, crate::variables::guid(&table, &defaults, 2, "fmi2 cs"), "and the interfaces offered");
+    let text = crate::variables::interface_text(&table, &defaults, 2, "fmi2 cs+me");
+    assert!(text.starts_with("Decay fmi2 cs+me structure=2\n"), "{text}");
     assert!(text.contains("gain[{i}]|2|Real|Parameter|Fixed|1|Finite\n1.0 1.0 \n"), "{text}");
 }

@@ -10,6 +10,6 @@ pub mod units;
 
 pub use guid::{guid, interface_text};
 pub use rules::{Choices, Rule};
-pub use spec::{Access, Causality, Getter, Setter, Value, VarSpec, VarType, Variability};
+pub use spec::{Access, Causality, Getter, Role, Setter, Value, VarSpec, VarType, Variability};
 pub use table::{Table, VarRef};
 pub use units::{DisplayUnit, Unit};

@@ -9,6 +9,9 @@ pub enum Causality {
     Parameter,
     Input,
     Output,
+    /// Computed by the run and visible, but not an output (continuous states and their
+    /// derivatives).
+    Local,
 }
 
 impl Causality {
@@ -17,9 +20,37 @@ impl Causality {
             Causality::Parameter => "parameter",
             Causality::Input => "input",
             Causality::Output => "output",
+            Causality::Local => "local",
         }
     }
+
+    /// Read from the run (outputs and locals), not from the settings.
+    pub fn is_computed(self) -> bool {
+        matches!(self, Causality::Output | Causality::Local)
+    }
 }
+
+/// What a Real row is to Model Exchange.
+pub enum Role<M: Model> {
+    Plain,
+    /// Continuous states: read by the row's getter, written by `set` (SetContinuousStates), with
+    /// their nominal magnitude.
+    State {
+        set: fn(&mut M, usize, f64),
+        nominal: f64,
+    },
+    /// The time derivatives of the state row named `of` (element by element).
+    Derivative {
+        of: &'static str,
+    },
+}
+
+impl<M: Model> Clone for Role<M> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<M: Model> Copy for Role<M> {}
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Variability {
@@ -133,6 +164,7 @@ pub struct VarSpec<M: Model> {
     pub description: &'static str,
     pub rule: Rule,
     pub access: Access<M>,
+    pub role: Role<M>,
 }
 
 impl<M: Model> Clone for VarSpec<M> {
@@ -143,7 +175,17 @@ impl<M: Model> Clone for VarSpec<M> {
 
 impl<M: Model> VarSpec<M> {
     fn new(name: &'static str, causality: Causality, variability: Variability, access: Access<M>) -> Self {
-        VarSpec { name, count: 1, causality, variability, unit: None, description: "", rule: Rule::Finite, access }
+        VarSpec {
+            name,
+            count: 1,
+            causality,
+            variability,
+            unit: None,
+            description: "",
+            rule: Rule::Finite,
+            access,
+            role: Role::Plain,
+        }
     }
 
     /// A parameter read from and written to the settings.
@@ -163,6 +205,23 @@ impl<M: Model> VarSpec<M> {
         let variability =
             if access.var_type() == VarType::Real { Variability::Continuous } else { Variability::Discrete };
         Self::new(name, Causality::Output, variability, access)
+    }
+
+    /// A local Real computed by the run (continuous states, derivatives).
+    pub fn local(name: &'static str, get: fn(&M, usize) -> f64) -> Self {
+        Self::new(name, Causality::Local, Variability::Continuous, Access::real_output(get))
+    }
+
+    /// Marks the row's elements as continuous states of Model Exchange, written by `set`.
+    pub fn state(mut self, set: fn(&mut M, usize, f64), nominal: f64) -> Self {
+        self.role = Role::State { set, nominal };
+        self
+    }
+
+    /// Marks the row's elements as the derivatives of the state row named `of`.
+    pub fn derivative_of(mut self, of: &'static str) -> Self {
+        self.role = Role::Derivative { of };
+        self
     }
 
     pub fn unit(mut self, unit: &'static Unit) -> Self {

@@ -2,7 +2,7 @@
 //! references from `offsets[r]` on, in table order; resolving one is a binary search over the
 //! rows, never a scan of the variables.
 
-use super::spec::{Access, Causality, Getter, VarSpec, VarType};
+use super::spec::{Access, Getter, Role, VarSpec, VarType};
 use crate::model::Model;
 use std::collections::HashSet;
 
@@ -52,6 +52,12 @@ pub enum TableError {
     Accessors(&'static str),
     #[error("more than u32::MAX variables")]
     TooMany,
+    #[error("row {0}: a continuous state or derivative is a computed Real")]
+    StateAccess(&'static str),
+    #[error("row {0}: the derivative of {1}, which is not a state row with as many elements")]
+    DerivativeOf(&'static str, &'static str),
+    #[error("state row {0} has {1} derivative rows, not one")]
+    Derivatives(&'static str, usize),
 }
 
 impl<M: Model> Table<M> {
@@ -99,6 +105,34 @@ impl<M: Model> Table<M> {
         self.iter().find(|v| v.name() == name)
     }
 
+    /// The rows of the continuous states (Model Exchange), in value-reference order: the order
+    /// of the state vector.
+    pub fn state_rows(&self) -> impl Iterator<Item = (usize, &VarSpec<M>)> + '_ {
+        self.rows.iter().enumerate().filter(|(_, r)| matches!(r.role, Role::State { .. }))
+    }
+
+    /// The number of continuous states.
+    pub fn state_count(&self) -> usize {
+        self.state_rows().map(|(_, r)| r.count).sum()
+    }
+
+    /// The value references of the continuous states, in state-vector order.
+    pub fn state_references(&self) -> Vec<u32> {
+        self.state_rows().flat_map(|(row, r)| (0..r.count as u32).map(move |k| self.offsets[row] + k)).collect()
+    }
+
+    /// The value references of the derivatives, in state-vector order (the derivative of state
+    /// k is element k).
+    pub fn derivative_references(&self) -> Vec<u32> {
+        self.state_rows()
+            .flat_map(|(_, state)| {
+                let row = self.rows.iter().position(|r| matches!(r.role, Role::Derivative { of } if of == state.name));
+                let first = row.map(|row| self.offsets[row]);
+                (0..state.count as u32).filter_map(move |k| first.map(|f| f + k))
+            })
+            .collect()
+    }
+
     /// The conventions every table must keep; checked by the build tool and the tests.
     pub fn check(&self) -> Result<(), TableError> {
         if self.rows.iter().map(|r| r.count as u64).sum::<u64>() > u64::from(u32::MAX) {
@@ -118,9 +152,32 @@ impl<M: Model> Table<M> {
                 Access::Integer(g, s) => (matches!(g, Getter::Setting(_)), s.is_some()),
                 Access::Boolean(g, s) => (matches!(g, Getter::Setting(_)), s.is_some()),
             };
-            let output = row.causality == Causality::Output;
-            if output == has_setter || output == reads_settings {
+            let computed = row.causality.is_computed();
+            if computed == has_setter || computed == reads_settings {
                 return Err(TableError::Accessors(row.name));
+            }
+            let real = row.access.var_type() == VarType::Real;
+            match row.role {
+                Role::Plain => {}
+                Role::State { .. } | Role::Derivative { .. } if !(computed && real) => {
+                    return Err(TableError::StateAccess(row.name));
+                }
+                Role::State { .. } => {
+                    let n = self
+                        .rows
+                        .iter()
+                        .filter(|r| matches!(r.role, Role::Derivative { of } if of == row.name))
+                        .count();
+                    if n != 1 {
+                        return Err(TableError::Derivatives(row.name, n));
+                    }
+                }
+                Role::Derivative { of } => {
+                    let state = self.rows.iter().find(|r| r.name == of && matches!(r.role, Role::State { .. }));
+                    if state.is_none_or(|s| s.count != row.count) {
+                        return Err(TableError::DerivativeOf(row.name, of));
+                    }
+                }
             }
         }
         let mut names = HashSet::new();

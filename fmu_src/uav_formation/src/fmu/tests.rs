@@ -150,10 +150,10 @@ fn instantiate_refuses_wrong_guid_type_and_missing_callbacks() {
     assert!(messages("guid-test").iter().any(|m| m.contains("fmuGUID")), "{:?}", messages("guid-test"));
 
     let cb = callbacks();
-    let (n, g) = (CString::new("me-test").unwrap(), CString::new(this_guid()).unwrap());
-    let c = unsafe { fmi2Instantiate(n.as_ptr(), fmi2Type_fmi2ModelExchange, g.as_ptr(), null(), &cb, 0, 0) };
+    let (n, g) = (CString::new("type-test").unwrap(), CString::new(this_guid()).unwrap());
+    let c = unsafe { fmi2Instantiate(n.as_ptr(), 7, g.as_ptr(), null(), &cb, 0, 0) };
     assert!(c.is_null());
-    assert!(messages("me-test").iter().any(|m| m.contains("FMI 2.0 Co-Simulation only")));
+    assert!(messages("type-test").iter().any(|m| m.contains("fmuType = 7 is neither")), "{:?}", messages("type-test"));
 
     let c = unsafe { fmi2Instantiate(n.as_ptr(), fmi2Type_fmi2CoSimulation, g.as_ptr(), null(), null(), 0, 0) };
     assert!(c.is_null());
@@ -183,7 +183,10 @@ fn state_machine_refuses_calls_out_of_order() {
         assert_eq!(fmi2GetReal(f.c, &f.vr("V0"), 1, &mut x), ERROR);
         assert_eq!(fmi2ExitInitializationMode(f.c), ERROR);
         assert_eq!(fmi2SetTime(f.c, 1.0), ERROR);
-        assert!(f.last_message().contains("fmi2SetTime: this FMU implements FMI 2.0 Co-Simulation only"));
+        assert!(
+            f.last_message()
+                .contains("fmi2SetTime is a Model Exchange function; this instance was instantiated for Co-Simulation")
+        );
     }
     f.init();
     unsafe {

@@ -1,9 +1,9 @@
-//! FMU states (fmi2GetFMUstate and friends): a snapshot of everything that determines an
+//! FMU states (GetFMUstate and friends): a snapshot of everything that determines an
 //! instance's future, the registry of the states an instance handed out, and their byte form.
 
-use super::state_machine::ModelState;
-use super::status::{FmiError, FmiResult};
 use crate::model::Model;
+use crate::state_machine::ModelState;
+use crate::status::{FmiError, FmiResult};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -90,7 +90,7 @@ impl<M: Model> Snapshot<M> {
 
 /// The FMU states an instance handed out and has not freed. A handle is a number from the
 /// library's registry, unique among all instances and states, never an address: a state of
-/// another instance, a freed state or a made-up pointer is refused with fmi2Error, never
+/// another instance, a freed state or a made-up pointer is refused with Error, never
 /// dereferenced.
 pub struct StateRegistry<M: Model> {
     live: BTreeMap<StateHandle, Snapshot<M>>,
@@ -107,12 +107,12 @@ impl<M: Model> Default for StateRegistry<M> {
 impl<M: Model> StateRegistry<M> {
     /// Hands out a new state; its handle stays valid until `free` (or the instance is freed).
     pub fn issue(&mut self, snapshot: Snapshot<M>) -> StateHandle {
-        let handle = super::registry::reserve();
+        let handle = crate::registry::reserve();
         self.live.insert(handle, snapshot);
         handle
     }
 
-    /// Overwrites a state this instance issued (fmi2GetFMUstate with a non-NULL state).
+    /// Overwrites a state this instance issued (GetFMUstate with a non-NULL state).
     pub fn overwrite(&mut self, handle: StateHandle, snapshot: Snapshot<M>) -> FmiResult {
         *self.live.get_mut(&handle).ok_or_else(unknown_state)? = snapshot;
         Ok(())
@@ -129,6 +129,6 @@ impl<M: Model> StateRegistry<M> {
 
 fn unknown_state() -> FmiError {
     FmiError::refused(
-        "FMUstate was not created by this instance with fmi2GetFMUstate/fmi2DeSerializeFMUstate, or was already freed",
+        "FMUstate was not created by this instance with GetFMUstate/DeSerializeFMUstate, or was already freed",
     )
 }

@@ -1,6 +1,6 @@
-//! Statuses and errors of the layer, and their FMI 2.0 codes.
+//! Statuses and errors of the layer, and their FMI codes (the same numbers in FMI 2.0 and 3.0).
 
-use fmi_sys::fmi2;
+use fmi_sys::{fmi2, fmi3};
 
 /// The statuses a call returns (and the status of a log message).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -13,6 +13,7 @@ pub enum Status {
 }
 
 impl Status {
+    /// The `fmi2Status`.
     pub fn code(self) -> fmi2::fmi2Status {
         match self {
             Status::Ok => fmi2::fmi2Status_fmi2OK,
@@ -20,6 +21,46 @@ impl Status {
             Status::Discard => fmi2::fmi2Status_fmi2Discard,
             Status::Error => fmi2::fmi2Status_fmi2Error,
             Status::Fatal => fmi2::fmi2Status_fmi2Fatal,
+        }
+    }
+
+    /// The `fmi3Status`.
+    pub fn code3(self) -> fmi3::fmi3Status {
+        match self {
+            Status::Ok => fmi3::fmi3Status_fmi3OK,
+            Status::Warning => fmi3::fmi3Status_fmi3Warning,
+            Status::Discard => fmi3::fmi3Status_fmi3Discard,
+            Status::Error => fmi3::fmi3Status_fmi3Error,
+            Status::Fatal => fmi3::fmi3Status_fmi3Fatal,
+        }
+    }
+
+    /// The status's name in FMI version `fmi` (for log messages).
+    pub fn name(self, fmi: Fmi) -> String {
+        let base = match self {
+            Status::Ok => "OK",
+            Status::Warning => "Warning",
+            Status::Discard => "Discard",
+            Status::Error => "Error",
+            Status::Fatal => "Fatal",
+        };
+        format!("{}{base}", fmi.prefix())
+    }
+}
+
+/// The FMI version of an instance's C surface.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Fmi {
+    V2,
+    V3,
+}
+
+impl Fmi {
+    /// "fmi2" or "fmi3": the prefix of the version's function names.
+    pub fn prefix(self) -> &'static str {
+        match self {
+            Fmi::V2 => "fmi2",
+            Fmi::V3 => "fmi3",
         }
     }
 }

@@ -1,15 +1,15 @@
-//! The registry of live instances: the only global state of the layer. An `fmi2Component` (and
-//! an `fmi2FMUstate`) is a number handed out here once, never an address, so a freed, foreign or
-//! made-up handle is looked up and refused, never dereferenced; a double fmi2FreeInstance is a
+//! The registry of live instances: the only global state of the layer. An instance handle (and
+//! an FMU state) is a number handed out here once, never an address, so a freed, foreign or
+//! made-up handle is looked up and refused, never dereferenced; a double FreeInstance is a
 //! clean no-op; and each instance sits behind its own lock, so two threads calling one instance
-//! at once (which FMI forbids) get fmi2Error instead of a data race.
+//! at once (which FMI forbids) get Error instead of a data race.
 //!
 //! The registry lives in the library's static memory, so the library must not be unloaded while
 //! its instances live: Ecos, for one, closes and reopens the library between two instantiations.
 //! `build_fmu` links every library with `-z nodelete`, which makes such a dlclose a no-op.
 
-use super::instance::Instance;
-use super::logger::Logger;
+use crate::instance::Instance;
+use crate::logger::Logger;
 use crate::model::Model;
 use std::any::Any;
 use std::collections::BTreeMap;
@@ -46,7 +46,7 @@ pub fn reserve() -> usize {
     base.wrapping_add(r.next.wrapping_mul(16)).max(16)
 }
 
-/// Makes `slot` live under a [`reserve`]d handle: the `fmi2Component` the importer holds.
+/// Makes `slot` live under a [`reserve`]d handle: the instance handle the importer holds.
 pub fn register<M: Model>(handle: usize, slot: Slot<M>) -> *mut c_void {
     registry().live.insert(handle, Arc::new(slot));
     std::ptr::without_provenance_mut(handle)

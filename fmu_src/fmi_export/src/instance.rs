@@ -1,13 +1,14 @@
-//! One FMU instance of any model: state machine, settings, the run, the clock, logging and FMU
-//! states. Safe Rust over slices; the generated `extern "C"` functions convert pointers.
+//! One FMU instance of any model, for any FMI version and interface: state machine, settings,
+//! the run, the clock, logging, FMU states and Model Exchange's view of the run. Safe Rust over
+//! slices; the generated `extern "C"` functions convert pointers.
 
-use super::logger::{LogCategory, Logger, ModelLog};
-use super::snapshot::{Clock, Snapshot, StateHandle, StateRegistry};
-use super::state_machine::ModelState;
-use super::status::{FmiError, FmiResult, Status};
-use crate::capabilities::CO_SIMULATION;
+use crate::capabilities::{CO_SIMULATION, MODEL_EXCHANGE};
+use crate::logger::{LogCategory, Logger, ModelLog};
 use crate::model::{Model, StepError};
-use crate::variables::{Access, Causality, Getter, Rule, Setter, Table, VarRef, VarType, Variability, guid};
+use crate::snapshot::{Clock, Snapshot, StateHandle, StateRegistry};
+use crate::state_machine::{Interface, ModelState};
+use crate::status::{Fmi, FmiError, FmiResult, Status};
+use crate::variables::{Access, Causality, Getter, Role, Rule, Setter, Table, VarRef, VarType, Variability};
 use std::fmt::Display;
 use std::sync::Arc;
 
@@ -15,7 +16,15 @@ use std::sync::Arc;
 pub struct Instance<M: Model> {
     logger: Arc<Logger>,
     pub state: ModelState,
+    pub interface: Interface,
+    fmi: Fmi,
     table: Table<M>,
+    /// FMI 3.0's independent variable `time`: the value reference after the model's variables.
+    time_vr: Option<u32>,
+    /// Model Exchange: the value references of the continuous states, in state-vector order.
+    state_vrs: Vec<u32>,
+    /// Model Exchange: time, states or inputs changed since the run was last evaluated.
+    dirty: bool,
     structure: M::Structure,
     guid: String,
     settings: M::Settings,
@@ -36,11 +45,15 @@ trait Scalar: Copy + Display {
     fn getter<M: Model>(a: &Access<M>) -> Option<Getter<M, Self>>;
     fn setter<M: Model>(a: &Access<M>) -> Option<Setter<M, Self>>;
     fn check(rule: Rule, name: &str, x: Self) -> Result<(), String>;
+    /// The value of `time` (Reals only).
+    fn from_time(_t: f64) -> Option<Self> {
+        None
+    }
 }
 
 /// The accessors of one base type; `check` is its rule check.
 macro_rules! scalar {
-    ($t:ty, $variant:ident, $check:expr) => {
+    ($t:ty, $variant:ident, $check:expr, $time:expr) => {
         impl Scalar for $t {
             const TYPE: VarType = VarType::$variant;
             fn getter<M: Model>(a: &Access<M>) -> Option<Getter<M, $t>> {
@@ -52,29 +65,63 @@ macro_rules! scalar {
             fn check(rule: Rule, name: &str, x: $t) -> Result<(), String> {
                 $check(rule, name, x)
             }
+            fn from_time(t: f64) -> Option<$t> {
+                $time(t)
+            }
         }
     };
 }
 
-scalar!(f64, Real, Rule::check_real);
-scalar!(i32, Integer, Rule::check_integer);
-scalar!(bool, Boolean, |_: Rule, _: &str, _: bool| Ok(()));
+scalar!(f64, Real, Rule::check_real, Some);
+scalar!(i32, Integer, Rule::check_integer, |_| None);
+scalar!(bool, Boolean, |_: Rule, _: &str, _: bool| Ok(()), |_| None);
+
+/// The name of a base type in FMI version `fmi`.
+pub fn type_name(t: VarType, fmi: Fmi) -> &'static str {
+    match (t, fmi) {
+        (VarType::Real, Fmi::V2) => "Real",
+        (VarType::Real, Fmi::V3) => "Float64",
+        (VarType::Integer, Fmi::V2) => "Integer",
+        (VarType::Integer, Fmi::V3) => "Int32",
+        (VarType::Boolean, _) => "Boolean",
+        (VarType::String, _) => "String",
+    }
+}
+
+/// What an event update tells the importer (fmi2EventInfo, fmi3UpdateDiscreteStates).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EventInfo {
+    /// The next time event in model time.
+    pub next_event_time: Option<f64>,
+}
 
 impl<M: Model> Instance<M> {
-    /// A new instance in state Instantiated; `given_guid` must be this binary's GUID.
-    pub fn new(logger: Arc<Logger>, given_guid: &str) -> FmiResult<Self> {
+    /// A new instance in state Instantiated for `interface` of FMI version `fmi`; `given_token`
+    /// must be this binary's GUID (FMI 2.0) or instantiation token (FMI 3.0) for that version.
+    pub fn new(logger: Arc<Logger>, interface: Interface, fmi: Fmi, given_token: &str) -> FmiResult<Self> {
         let structure = M::structure();
         let table = Table::of(structure);
         let settings = M::default_settings(structure);
-        let expected = guid(&table, &settings, structure, super::INTERFACE);
-        if given_guid != expected {
+        let expected = crate::guid_of::<M>(structure, fmi);
+        if given_token != expected {
+            let what = if fmi == Fmi::V2 { "fmuGUID" } else { "instantiationToken" };
             return Err(FmiError::refused(format!(
-                "fmuGUID {given_guid:?} does not match this binary's GUID {expected}: modelDescription.xml and binary come from different builds"
+                "{what} {given_token:?} does not match this binary's {expected}: modelDescription.xml and binary come from different builds"
             )));
         }
+        if interface == Interface::ModelExchange && !M::MODEL_EXCHANGE {
+            return Err(FmiError::refused(format!("{} offers Co-Simulation only", M::INFO.name)));
+        }
+        let time_vr = (fmi == Fmi::V3).then(|| table.count());
+        let state_vrs = table.state_references();
         Ok(Instance {
             logger,
             state: ModelState::Instantiated,
+            interface,
+            fmi,
+            time_vr,
+            state_vrs,
+            dirty: true,
             table,
             structure,
             guid: expected,
@@ -137,9 +184,19 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
+    /// Co-Simulation continues in Step Mode (FMI 2.0's StepComplete), Model Exchange in Event
+    /// Mode.
     pub fn exit_initialization_mode(&mut self) -> FmiResult {
+        if self.interface == Interface::ModelExchange {
+            M::check_exchange(&self.settings)
+                .map_err(|e| FmiError::refused(format!("invalid parameters for Model Exchange: {e}")))?;
+        }
         self.ensure_run()?;
-        self.state = ModelState::StepComplete;
+        self.state = match self.interface {
+            Interface::CoSimulation => ModelState::StepComplete,
+            Interface::ModelExchange => ModelState::EventMode,
+        };
+        self.dirty = true;
         Ok(())
     }
 
@@ -154,6 +211,7 @@ impl<M: Model> Instance<M> {
         self.run = None;
         self.clock = Clock::ZERO;
         self.state = ModelState::Instantiated;
+        self.dirty = true;
         Ok(())
     }
 
@@ -177,20 +235,30 @@ impl<M: Model> Instance<M> {
 
     // ----- variables -----------------------------------------------------------------------
 
+    fn unknown(&self, vr: u32) -> FmiError {
+        let last = self.time_vr.unwrap_or(self.table.count().saturating_sub(1));
+        FmiError::refused(format!("unknown value reference {vr} (this FMU has 0..{last})"))
+    }
+
+    fn wrong_type(&self, vr: u32, name: &str, actual: &str, wanted: &str) -> FmiError {
+        let standard = [VarType::Real, VarType::Integer, VarType::Boolean].map(|t| type_name(t, self.fmi));
+        let extra =
+            if standard.contains(&wanted) { String::new() } else { format!(" (this FMU has no {wanted} variables)") };
+        FmiError::refused(format!("value reference {vr} ({name}) is a {actual}, not a {wanted}{extra}"))
+    }
+
     fn resolve(&self, vr: u32, wanted: VarType) -> FmiResult<VarRef<'_, M>> {
-        let v = self.table.resolve(vr).ok_or_else(|| {
-            FmiError::refused(format!(
-                "unknown value reference {vr} (this FMU has 0..{})",
-                self.table.count().saturating_sub(1)
-            ))
-        })?;
+        self.resolve_as(vr, wanted, type_name(wanted, self.fmi))
+    }
+
+    fn resolve_as(&self, vr: u32, wanted: VarType, wanted_name: &str) -> FmiResult<VarRef<'_, M>> {
+        if Some(vr) == self.time_vr {
+            return Err(self.wrong_type(vr, "time", type_name(VarType::Real, self.fmi), wanted_name));
+        }
+        let v = self.table.resolve(vr).ok_or_else(|| self.unknown(vr))?;
         let actual = v.spec.access.var_type();
-        if actual != wanted {
-            let extra = if wanted == VarType::String { " (this FMU has no String variables)" } else { "" };
-            return Err(FmiError::refused(format!(
-                "value reference {vr} ({}) is a {actual:?}, not a {wanted:?}{extra}",
-                v.name()
-            )));
+        if actual != wanted || type_name(wanted, self.fmi) != wanted_name {
+            return Err(self.wrong_type(vr, &v.name(), type_name(actual, self.fmi), wanted_name));
         }
         Ok(v)
     }
@@ -199,6 +267,9 @@ impl<M: Model> Instance<M> {
     fn get<T: Scalar>(&mut self, vrs: &[u32], out: &mut [T]) -> FmiResult {
         let mut outputs = false;
         for &vr in vrs {
+            if Some(vr) == self.time_vr && T::TYPE == VarType::Real {
+                continue;
+            }
             let v = self.resolve(vr, T::TYPE)?;
             outputs |= matches!(T::getter(&v.spec.access), Some(Getter::Output(_)));
         }
@@ -208,7 +279,16 @@ impl<M: Model> Instance<M> {
             }
             self.ensure_run()?;
         }
+        if outputs {
+            self.evaluate();
+        }
         for (&vr, slot) in vrs.iter().zip(out.iter_mut()) {
+            if Some(vr) == self.time_vr
+                && let Some(time) = T::from_time(self.clock.now())
+            {
+                *slot = time;
+                continue;
+            }
             let v = self.resolve(vr, T::TYPE)?;
             *slot = match T::getter(&v.spec.access) {
                 Some(Getter::Setting(get)) => get(&self.settings, v.index),
@@ -232,20 +312,43 @@ impl<M: Model> Instance<M> {
         self.get(vrs, out)
     }
 
-    /// Models of this layer have no String variables: any value reference is refused by name.
-    pub fn refuse_string(&self, vrs: &[u32]) -> FmiResult {
-        vrs.first().map_or(Ok(()), |&vr| self.resolve(vr, VarType::String).map(drop))
+    /// Models of this layer have variables of three types only: any value reference of another
+    /// type (`wanted`, the version's name: String, Float32, Int8, ...) is refused by name.
+    pub fn refuse_type(&self, vrs: &[u32], wanted: &str) -> FmiResult {
+        match vrs.first() {
+            None => Ok(()),
+            Some(&vr) => self.resolve_as(vr, VarType::String, wanted).map(drop),
+        }
+    }
+
+    /// An array argument of FMI 3.0's getters and setters: one value per scalar variable.
+    pub fn check_values(&self, n_vr: usize, n_values: usize) -> FmiResult {
+        if n_vr == n_values {
+            Ok(())
+        } else {
+            Err(FmiError::refused(format!(
+                "nValues = {n_values} differs from nValueReferences = {n_vr} (every variable of this FMU is a scalar)"
+            )))
+        }
     }
 
     fn check_settable(&self, v: &VarRef<'_, M>) -> FmiResult {
         let name = v.name();
+        let exit = format!("{}ExitInitializationMode", self.fmi.prefix());
+        let continuous_time = self.state == ModelState::ContinuousTimeMode;
         match (v.spec.causality, v.spec.variability) {
             (Causality::Output, _) => Err(FmiError::refused(format!("{name} is an output and cannot be set"))),
+            (Causality::Local, _) => {
+                Err(FmiError::refused(format!("{name} is computed by the model and cannot be set")))
+            }
             (Causality::Parameter, Variability::Fixed)
                 if !matches!(self.state, ModelState::Instantiated | ModelState::InitializationMode) =>
             {
+                Err(FmiError::refused(format!("{name} is a fixed parameter: it can only be set before {exit}")))
+            }
+            (Causality::Parameter, _) | (Causality::Input, Variability::Discrete) if continuous_time => {
                 Err(FmiError::refused(format!(
-                    "{name} is a fixed parameter: it can only be set before fmi2ExitInitializationMode"
+                    "{name} can change only at an event: set it in Event Mode, not in Continuous-Time Mode"
                 )))
             }
             _ => Ok(()),
@@ -258,6 +361,12 @@ impl<M: Model> Instance<M> {
     fn set<T: Scalar>(&mut self, vrs: &[u32], values: &[T]) -> FmiResult {
         let mut parameters = false;
         for (&vr, &x) in vrs.iter().zip(values) {
+            if Some(vr) == self.time_vr {
+                return Err(FmiError::refused(format!(
+                    "value reference {vr} is time, the independent variable: it moves with the steps (or {}SetTime)",
+                    self.fmi.prefix()
+                )));
+            }
             let v = self.resolve(vr, T::TYPE)?;
             self.check_settable(&v)?;
             let name = v.name();
@@ -266,8 +375,8 @@ impl<M: Model> Instance<M> {
             })?;
             parameters |= v.spec.causality == Causality::Parameter;
         }
-        let mut next =
-            if parameters && self.state == ModelState::StepComplete { Some(self.settings.clone()) } else { None };
+        let running = self.state.is_running();
+        let mut next = if parameters && running { Some(self.settings.clone()) } else { None };
         let target = next.as_mut().unwrap_or(&mut self.settings);
         for (&vr, &x) in vrs.iter().zip(values) {
             let v = self.table.resolve(vr).ok_or_else(|| FmiError::failed("internal: value reference vanished"))?;
@@ -281,9 +390,10 @@ impl<M: Model> Instance<M> {
                 run.retune(&next);
             }
             self.settings = next;
-        } else if self.state != ModelState::StepComplete && !vrs.is_empty() {
+        } else if !running && !vrs.is_empty() {
             self.run = None; // initial outputs follow parameters and inputs
         }
+        self.dirty |= !vrs.is_empty();
         Ok(())
     }
 
@@ -347,6 +457,139 @@ impl<M: Model> Instance<M> {
         self.clock.now()
     }
 
+    // ----- Model Exchange ------------------------------------------------------------------
+
+    /// Brings a Model Exchange run to the current time, states and inputs before anything is
+    /// read from it (co-simulation runs are current after every step).
+    fn evaluate(&mut self) {
+        if self.interface != Interface::ModelExchange || !self.dirty {
+            return;
+        }
+        if let Some(run) = self.run.as_mut() {
+            run.evaluate(&self.settings, self.clock.elapsed);
+            self.dirty = false;
+        }
+    }
+
+    fn running_run(&mut self) -> FmiResult<&mut M> {
+        self.evaluate();
+        self.run.as_mut().ok_or_else(|| FmiError::failed("internal: no run after initialization"))
+    }
+
+    /// The number of continuous states.
+    pub fn state_count(&self) -> usize {
+        self.state_vrs.len()
+    }
+
+    fn check_count(&self, n: usize, what: &str) -> FmiResult {
+        let nx = self.state_count();
+        if n == nx {
+            Ok(())
+        } else {
+            Err(FmiError::refused(format!("{what} = {n}, but this FMU has {nx} continuous states")))
+        }
+    }
+
+    /// SetTime: model time `t`; the run moves there when it is next evaluated.
+    pub fn set_time(&mut self, t: f64) -> FmiResult {
+        if !t.is_finite() || t < self.clock.start {
+            return Err(FmiError::refused(format!(
+                "time = {t} must be finite and not before startTime = {}",
+                self.clock.start
+            )));
+        }
+        self.clock.elapsed = t - self.clock.start;
+        self.dirty = true;
+        Ok(())
+    }
+
+    /// SetContinuousStates: all or nothing (every value finite before any is written).
+    pub fn set_continuous_states(&mut self, x: &[f64]) -> FmiResult {
+        self.check_count(x.len(), "nx")?;
+        if let Some(k) = x.iter().position(|v| !v.is_finite()) {
+            let name = self.table.resolve(self.state_vrs[k]).map(|v| v.name()).unwrap_or_default();
+            return Err(FmiError::refused(format!("x[{k}] ({name}) = {} is not finite; nothing was set", x[k])));
+        }
+        let Some(run) = self.run.as_mut() else { return Err(FmiError::failed("internal: no run")) };
+        for (&vr, &value) in self.state_vrs.iter().zip(x) {
+            if let Some(v) = self.table.resolve(vr)
+                && let Role::State { set, .. } = v.spec.role
+            {
+                set(run, v.index, value);
+            }
+        }
+        self.dirty = true;
+        Ok(())
+    }
+
+    /// GetContinuousStates.
+    pub fn get_continuous_states(&mut self, out: &mut [f64]) -> FmiResult {
+        self.check_count(out.len(), "nx")?;
+        let vrs = self.state_vrs.clone();
+        self.get(&vrs, out)
+    }
+
+    /// GetDerivatives (FMI 2.0) / GetContinuousStateDerivatives (FMI 3.0).
+    pub fn get_derivatives(&mut self, out: &mut [f64]) -> FmiResult {
+        self.check_count(out.len(), "nx")?;
+        self.running_run()?.derivatives(out);
+        if let Some(k) = out.iter().position(|d| !d.is_finite()) {
+            return Err(FmiError::failed(format!("the derivative of state {k} is not finite: the model diverged")));
+        }
+        Ok(())
+    }
+
+    /// GetNominalsOfContinuousStates: the `nominal` of each state row.
+    pub fn get_nominals(&self, out: &mut [f64]) -> FmiResult {
+        self.check_count(out.len(), "nx")?;
+        for (slot, &vr) in out.iter_mut().zip(&self.state_vrs) {
+            *slot = match self.table.resolve(vr).map(|v| v.spec.role) {
+                Some(Role::State { nominal, .. }) => nominal,
+                _ => 1.0,
+            };
+        }
+        Ok(())
+    }
+
+    /// The models of this layer have no event indicators (no state events).
+    pub fn check_event_indicators(&self, n: usize) -> FmiResult {
+        if n == 0 { Ok(()) } else { Err(FmiError::refused(format!("ni = {n}, but this FMU has no event indicators"))) }
+    }
+
+    /// NewDiscreteStates / UpdateDiscreteStates: the event at the current time.
+    pub fn update_discrete_states(&mut self) -> FmiResult<EventInfo> {
+        let settings = self.settings.clone();
+        let start = self.clock.start;
+        let logger = self.logger.clone();
+        let mut log = ModelLog { logger: &logger, warned: false };
+        let run = self.running_run()?;
+        let next = run.event_update(&settings, &mut log).map_err(|e| FmiError::failed(e.to_string()))?;
+        self.warned |= log.warned;
+        self.dirty = true;
+        Ok(EventInfo { next_event_time: next.map(|elapsed| start + elapsed) })
+    }
+
+    pub fn enter_event_mode(&mut self) -> FmiResult {
+        self.state = ModelState::EventMode;
+        Ok(())
+    }
+
+    pub fn enter_continuous_time_mode(&mut self) -> FmiResult {
+        self.state = ModelState::ContinuousTimeMode;
+        Ok(())
+    }
+
+    /// CompletedIntegratorStep: the model checks its warnings; no event is ever requested here
+    /// (time events come with `nextEventTime`, and there are no state events).
+    pub fn completed_integrator_step(&mut self) -> FmiResult {
+        let settings = self.settings.clone();
+        let logger = self.logger.clone();
+        let mut log = ModelLog { logger: &logger, warned: false };
+        self.running_run()?.completed_integrator_step(&settings, &mut log);
+        self.warned |= log.warned;
+        Ok(())
+    }
+
     // ----- FMU states ----------------------------------------------------------------------
 
     fn snapshot(&self) -> Snapshot<M> {
@@ -354,8 +597,25 @@ impl<M: Model> Instance<M> {
     }
 
     /// fmi2GetFMUstate: a new state, or `existing` overwritten.
+    fn can_get_and_set_fmu_state(&self) -> FmiResult {
+        let flag = match self.interface {
+            Interface::CoSimulation => CO_SIMULATION.can_get_and_set_fmu_state,
+            Interface::ModelExchange => MODEL_EXCHANGE.can_get_and_set_fmu_state,
+        };
+        crate::status::capability(flag, "canGetAndSetFMUstate = false")
+    }
+
+    fn can_serialize_fmu_state(&self) -> FmiResult {
+        let flag = match self.interface {
+            Interface::CoSimulation => CO_SIMULATION.can_serialize_fmu_state,
+            Interface::ModelExchange => MODEL_EXCHANGE.can_serialize_fmu_state,
+        };
+        crate::status::capability(flag, "canSerializeFMUstate = false")
+    }
+
     pub fn get_fmu_state(&mut self, existing: Option<StateHandle>) -> FmiResult<StateHandle> {
-        super::status::capability(CO_SIMULATION.can_get_and_set_fmu_state, "canGetAndSetFMUstate = false")?;
+        self.can_get_and_set_fmu_state()?;
+        self.evaluate(); // a Model Exchange run at the clock's time, as restored states are checked
         let snapshot = self.snapshot();
         match existing {
             None => Ok(self.states.issue(snapshot)),
@@ -369,6 +629,7 @@ impl<M: Model> Instance<M> {
         self.settings = s.settings;
         self.run = s.run;
         self.clock = s.clock;
+        self.dirty = true;
         Ok(())
     }
 
@@ -377,14 +638,14 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn serialize_fmu_state(&self, handle: StateHandle) -> FmiResult<Vec<u8>> {
-        super::status::capability(CO_SIMULATION.can_serialize_fmu_state, "canSerializeFMUstate = false")?;
+        self.can_serialize_fmu_state()?;
         self.states.get(handle)?.to_bytes(&self.guid)
     }
 
     /// fmi2DeSerializeFMUstate: the bytes become a new state only if every part of their content
     /// passes the checks a live instance keeps; nothing of the instance changes either way.
     pub fn deserialize_fmu_state(&mut self, bytes: &[u8]) -> FmiResult<StateHandle> {
-        super::status::capability(CO_SIMULATION.can_serialize_fmu_state, "canSerializeFMUstate = false")?;
+        self.can_serialize_fmu_state()?;
         let s = Snapshot::<M>::from_bytes(bytes, &self.guid)?;
         self.check_snapshot(&s).map_err(|why| FmiError::refused(format!("serializedState refused: {why}")))?;
         Ok(self.states.issue(s))
@@ -393,9 +654,14 @@ impl<M: Model> Instance<M> {
     /// The content checks of a restored state.
     fn check_snapshot(&self, s: &Snapshot<M>) -> Result<(), String> {
         use ModelState::*;
+        let running = match self.interface {
+            Interface::CoSimulation => matches!(s.state, StepComplete | Terminated),
+            Interface::ModelExchange => matches!(s.state, EventMode | ContinuousTimeMode | Terminated),
+        };
         match (s.state, &s.run) {
-            (Instantiated | InitializationMode | Error, _) | (StepComplete | Terminated, Some(_)) => {}
-            (StepComplete | Terminated, None) => return Err(format!("state {:?} without a run", s.state)),
+            (Instantiated | InitializationMode | Error, _) => {}
+            (_, Some(_)) if running => {}
+            (_, None) if running => return Err(format!("state {:?} without a run", s.state)),
             (other, _) => return Err(format!("state {other:?} cannot be saved, so it cannot be restored")),
         }
         let c = s.clock;

@@ -1,7 +1,7 @@
 //! Pointer handling of the C surface: every argument is checked for NULL before it is read, and
 //! an empty array may be NULL.
 
-use super::status::{FmiError, FmiResult};
+use crate::status::{FmiError, FmiResult};
 use std::ffi::{CStr, c_char};
 
 /// A C array of `n` elements as a slice; NULL is only accepted for an empty array.

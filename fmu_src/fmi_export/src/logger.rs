@@ -1,9 +1,10 @@
-//! Logging through the importer's `fmi2CallbackLogger`, with the log categories declared in
-//! modelDescription.xml; and the model's [`EventLog`] on top of it.
+//! Logging through the importer's callback (FMI 2.0's `fmi2CallbackLogger` or FMI 3.0's
+//! `fmi3LogMessageCallback`), with the log categories declared in modelDescription.xml; and the
+//! model's [`EventLog`] on top of it.
 
-use super::status::Status;
 use crate::model::{EventLog, LogKind};
-use fmi_sys::fmi2;
+use crate::status::Status;
+use fmi_sys::{fmi2, fmi3};
 use std::ffi::CString;
 use std::fmt;
 use std::sync::atomic::{AtomicU8, Ordering};
@@ -43,9 +44,9 @@ impl LogCategory {
         match self {
             LogCategory::Events => "Events of the model (e.g. losses and re-linking of the formation)",
             LogCategory::Calls => "Every FMI function call with its arguments",
-            LogCategory::StatusWarning => "Messages with status fmi2Warning or fmi2Discard",
-            LogCategory::StatusError => "Messages with status fmi2Error (on unless switched off explicitly)",
-            LogCategory::StatusFatal => "Messages with status fmi2Fatal (on unless switched off explicitly)",
+            LogCategory::StatusWarning => "Messages with status Warning or Discard",
+            LogCategory::StatusError => "Messages with status Error (on unless switched off explicitly)",
+            LogCategory::StatusFatal => "Messages with status Fatal (on unless switched off explicitly)",
         }
     }
 
@@ -68,35 +69,37 @@ impl LogCategory {
     }
 }
 
+/// Where messages go: the importer's callback of the instance's FMI version, with the
+/// environment pointer it gave.
+#[derive(Clone, Copy)]
+pub enum Sink {
+    Fmi2(fmi2::fmi2CallbackLogger, fmi2::fmi2ComponentEnvironment),
+    Fmi3(fmi3::fmi3LogMessageCallback, fmi3::fmi3InstanceEnvironment),
+}
+
 /// The importer's logger, the instance name, and which categories are on.
 pub struct Logger {
-    callback: fmi2::fmi2CallbackLogger,
-    environment: fmi2::fmi2ComponentEnvironment,
+    sink: Sink,
     instance_name: CString,
     /// One bit per category; atomic so that a busy instance can still report why it refused.
     enabled: AtomicU8,
 }
 
 // SAFETY: the callback is a C function pointer and the environment an opaque pointer the
-// importer gave us; both are passed back unchanged, from the thread that called the FMU (FMI 2.0
+// importer gave us; both are passed back unchanged, from the thread that called the FMU (FMI
 // lets an importer call an instance from any thread, one call at a time).
 unsafe impl Send for Logger {}
 unsafe impl Sync for Logger {}
 
 impl Logger {
     /// With `logging_on` every category is on; otherwise only errors and fatal errors are.
-    pub fn new(callbacks: &fmi2::fmi2CallbackFunctions, instance_name: CString, logging_on: bool) -> Self {
-        let logger = Logger {
-            callback: callbacks.logger,
-            environment: callbacks.componentEnvironment,
-            instance_name,
-            enabled: AtomicU8::new(0),
-        };
+    pub fn new(sink: Sink, instance_name: CString, logging_on: bool) -> Self {
+        let logger = Logger { sink, instance_name, enabled: AtomicU8::new(0) };
         logger.set_all(logging_on);
         logger
     }
 
-    /// fmi2SetDebugLogging with nCategories = 0.
+    /// SetDebugLogging with nCategories = 0.
     pub fn set_all(&self, on: bool) {
         let bits = if on {
             LogCategory::ALL.iter().fold(0, |b, c| b | c.bit())
@@ -123,28 +126,33 @@ impl Logger {
         if !self.is_enabled(category) {
             return;
         }
-        let Some(logger) = self.callback else { return };
-        // Interior NULs cannot cross the C boundary; the message is the argument of a constant
-        // "%s" format, so a '%' in it is never interpreted.
+        // Interior NULs cannot cross the C boundary; in FMI 2.0 the message is the argument of
+        // a constant "%s" format, so a '%' in it is never interpreted.
         let text = CString::new(message.replace('\0', " ")).unwrap_or_default();
         let category = CString::new(category.name()).unwrap_or_default();
         // SAFETY: the importer's logger with its own environment; NUL-terminated strings that
         // live until the call returns.
-        unsafe {
-            logger(
-                self.environment,
-                self.instance_name.as_ptr(),
-                status.code(),
-                category.as_ptr(),
-                c"%s".as_ptr(),
-                text.as_ptr(),
-            );
+        match self.sink {
+            Sink::Fmi2(Some(logger), environment) => unsafe {
+                logger(
+                    environment,
+                    self.instance_name.as_ptr(),
+                    status.code(),
+                    category.as_ptr(),
+                    c"%s".as_ptr(),
+                    text.as_ptr(),
+                );
+            },
+            Sink::Fmi3(Some(logger), environment) => unsafe {
+                logger(environment, status.code3(), category.as_ptr(), text.as_ptr());
+            },
+            Sink::Fmi2(None, _) | Sink::Fmi3(None, _) => {}
         }
     }
 }
 
-/// The model's messages during one call: events at fmi2OK in `logEvents`, warnings at
-/// fmi2Warning in `logStatusWarning` (and the call then returns fmi2Warning).
+/// The model's messages during one call: events at status OK in `logEvents`, warnings at
+/// Warning in `logStatusWarning` (and the call then returns Warning).
 pub struct ModelLog<'a> {
     pub logger: &'a Logger,
     pub warned: bool,

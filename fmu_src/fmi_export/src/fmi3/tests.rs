@@ -1,0 +1,1 @@
+//! FMI 3.0 misuse suite (to be written).
