@@ -14,7 +14,7 @@ cargo clippy --quiet --workspace --all-targets -- -D warnings
 cargo clippy --quiet -p uav_formation -p moving_target --lib --features uav_formation/fmu,moving_target/fmu -- -D warnings
 scripts/build_fmu.sh
 cargo test --release --workspace
-for fmu in target/fmu/UavFormation.fmu target/fmu/MovingTarget.fmu; do
+for fmu in target/fmu/UavFormation.fmu target/fmu/MovingTarget.fmu target/fmu/fmi3/UavFormation.fmu target/fmu/fmi3/MovingTarget.fmu; do
   .venv/bin/fmpy validate "$fmu"
   .venv/bin/fmutool -input "$fmu" -check
 done

@@ -171,6 +171,15 @@ impl Model for MovingTarget {
         }
         fmi_export::finite::check_finite(&self.now).map_err(|e| MotionError::Restored(e.to_string()))
     }
+
+    /// Model Exchange with no continuous states: the motion is a closed form of time, so the
+    /// importer's integrator only moves time, and every output is exact at any instant.
+    const MODEL_EXCHANGE: bool = true;
+
+    fn evaluate(&mut self, _: &MotionParams, elapsed: f64) {
+        self.elapsed = elapsed;
+        self.now = self.trajectory.at(elapsed);
+    }
 }
 
 #[cfg(test)]

@@ -12,9 +12,11 @@ pub use structure::{UAV_RANGE, UAVS, Uavs};
 
 use crate::model::error::FormationError;
 use crate::model::formation::FormationEvent;
+use crate::model::formation::STATES_PER_UAV;
 use crate::model::outputs::FormationOutputs;
+use crate::model::params::UavModelKind;
 use crate::model::simulation::Simulation;
-use fmi_export::variables::VarSpec;
+use fmi_export::variables::{Causality, Table, VarSpec, Variability};
 use fmi_export::{DefaultExperiment, EventLog, LogKind, Model, ModelInfo, StepError};
 use serde::{Deserialize, Serialize};
 
@@ -22,11 +24,30 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct UavFormation {
     sim: Simulation,
+    /// Model Exchange: the UAVs whose unorbitable warning was given.
+    warned_unorbitable: Vec<bool>,
 }
 
 impl UavFormation {
     pub fn simulation(&self) -> &Simulation {
         &self.sim
+    }
+
+    /// Component `k` of UAV `i`'s Model Exchange state (NaN with the 6-DOF aircraft, which has
+    /// other states and runs in Co-Simulation only).
+    fn exchange_state(&self, i: usize, k: usize) -> f64 {
+        self.sim.kinematic().map_or(f64::NAN, |f| f.exchange_state(i, k))
+    }
+
+    fn set_exchange_state(&mut self, i: usize, k: usize, x: f64) {
+        if let Some(f) = self.sim.kinematic_mut() {
+            f.set_exchange_state(i, k, x);
+        }
+    }
+
+    /// Its derivative at the current point (NaN with the 6-DOF aircraft).
+    fn exchange_rate(&self, i: usize, k: usize) -> f64 {
+        self.sim.kinematic().map_or(f64::NAN, |f| f.exchange_rate(i, k))
     }
     pub fn outputs(&self) -> &FormationOutputs {
         self.sim.outputs()
@@ -145,11 +166,13 @@ impl Model for UavFormation {
 
     fn instantiate(settings: &Settings, start_time: f64, log: &mut dyn EventLog) -> Result<Self, FormationError> {
         let sim = Simulation::new(settings.params.clone(), settings.environment, start_time)?;
-        let mut run = UavFormation { sim };
+        let n = settings.failed.len();
+        let mut run = UavFormation { sim, warned_unorbitable: vec![false; n] };
         let mut events = Vec::new();
         run.apply_failures(settings, &mut events);
         log_events(log, &events);
         warn_unorbitable(log, &run.sim, &vec![None; settings.failed.len()]);
+        run.warned_unorbitable = run.sim.unorbitable().iter().map(Option::is_some).collect();
         Ok(run)
     }
 
@@ -196,6 +219,87 @@ impl Model for UavFormation {
             )));
         }
         self.sim.check(&settings.params)?;
+        if self.warned_unorbitable.len() != settings.failed.len() {
+            let (len, expected) = (self.warned_unorbitable.len(), settings.failed.len());
+            return Err(FormationError::Shape { what: "unorbitable warnings", len, expected });
+        }
         fmi_export::finite::check_finite(&self.sim).map_err(|e| FormationError::Inconsistent(e.to_string()))
     }
+
+    // ----- Model Exchange: the kinematic formation ---------------------------------------------
+    //
+    // Not offered yet: the right-hand side switches where a wrapped angle error crosses +-pi
+    // (the heading error of the kinematic autopilot, the phase-shift errors of the coordination
+    // law), and a variable-step integrator needs event indicators at those switches (fmpy's CVode
+    // stops with "mxstep steps taken" at the first one, t = 1.8 s of the default run). The states,
+    // derivatives and time events below are in place; the indicators are the missing part
+    // (docs/interface.md, "Model Exchange").
+    const MODEL_EXCHANGE: bool = false;
+
+    fn check_exchange(settings: &Settings) -> Result<(), FormationError> {
+        match settings.params.uav_model {
+            UavModelKind::Kinematic => Ok(()),
+            UavModelKind::SixDof => Err(FormationError::ExchangeNeedsKinematic { per_uav: STATES_PER_UAV }),
+        }
+    }
+
+    fn evaluate(&mut self, settings: &Settings, elapsed: f64) {
+        if let Some(f) = self.sim.kinematic_mut() {
+            f.evaluate_at(elapsed, settings.environment);
+        }
+    }
+
+    fn derivatives(&self, dx: &mut [f64]) {
+        match self.sim.kinematic() {
+            Some(f) => f.exchange_derivatives(dx),
+            None => dx.fill(f64::NAN),
+        }
+    }
+
+    /// The scheduled loss, the re-linkings and the latched `failed` inputs act here.
+    fn event_update(&mut self, settings: &Settings, log: &mut dyn EventLog) -> Result<Option<f64>, FormationError> {
+        let mut events = Vec::new();
+        self.apply_failures(settings, &mut events);
+        let next = self.sim.kinematic_mut().and_then(|f| f.exchange_event(&mut events));
+        log_events(log, &events);
+        Ok(next)
+    }
+
+    fn completed_integrator_step(&mut self, _settings: &Settings, log: &mut dyn EventLog) {
+        // The flags were set when the accepted point was evaluated; warn once per UAV.
+        let flagged = self.sim.unorbitable().to_vec();
+        let before: Vec<Option<f64>> = flagged
+            .iter()
+            .zip(&self.warned_unorbitable)
+            .map(|(now, &warned)| if warned { *now } else { None })
+            .collect();
+        warn_unorbitable(log, &self.sim, &before);
+        self.warned_unorbitable = flagged.iter().map(Option::is_some).collect();
+    }
+
+    /// The derivative of UAV i's states depends on its own states, on the positions of every
+    /// other UAV (after losses the re-linked graph can make any UAV a neighbour, so a
+    /// neighbours-only pattern would be wrong after the first loss) and on the target and wind
+    /// inputs; not on the others' airspeed, heading or desired copies.
+    fn dependencies(structure: Uavs, table: &Table<Self>, k: usize) -> Option<Vec<u32>> {
+        let n = structure.0;
+        if n > MAX_LISTED_DEPENDENCIES {
+            return None; // the list would grow as N^2: "depends on all" instead
+        }
+        let uav = k / STATES_PER_UAV;
+        let states = table.state_references();
+        let own = (0..STATES_PER_UAV).map(|c| states[uav * STATES_PER_UAV + c]);
+        let positions = (0..n).filter(|&j| j != uav).flat_map(|j| [0, 1].map(|c| states[j * STATES_PER_UAV + c]));
+        let inputs = table
+            .iter()
+            .filter(|v| v.spec.causality == Causality::Input && v.spec.variability == Variability::Continuous)
+            .map(|v| v.vr);
+        let mut deps: Vec<u32> = own.chain(positions).chain(inputs).collect();
+        deps.sort_unstable();
+        Some(deps)
+    }
 }
+
+/// Up to this many UAVs ModelStructure lists each derivative's dependencies (2N + 12 entries per
+/// derivative, 7N derivatives); above it the list is left out (depends on all knowns).
+const MAX_LISTED_DEPENDENCIES: usize = 64;

@@ -10,7 +10,7 @@ use fmi_export::variables::Variability::{Fixed, Tunable};
 use fmi_export::variables::units::{
     METRE, METRE_PER_SECOND, ONE, PER_RADIAN, RADIAN, RADIAN_PER_SECOND, RADIAN_SQUARED, SECOND,
 };
-use fmi_export::variables::{Access, Rule, VarSpec};
+use fmi_export::variables::{Access, Rule, Unit, VarSpec};
 
 type Var = VarSpec<UavFormation>;
 type Acc = Access<UavFormation>;
@@ -94,10 +94,34 @@ macro_rules! output {
     };
 }
 
+/// A per-UAV continuous state (component `$k` of `UavFormation::exchange_state`) and its
+/// derivative: locals, the states Model Exchange integrates (NaN with the 6-DOF aircraft, which
+/// runs in Co-Simulation only).
+macro_rules! state {
+    ($name:literal, $der:literal, $k:expr, $unit:expr, $rate:expr, $nominal:expr, $desc:literal, $n:expr) => {
+        vec![
+            Var::local($name, |m, i| m.exchange_state(i, $k))
+                .unit(&$unit)
+                .describe(concat!("Continuous state of UAV {i}: ", $desc, " (kinematic aircraft; NaN with six_dof)"))
+                .per($n)
+                .state(|m, i, x| m.set_exchange_state(i, $k, x), $nominal),
+            Var::local($der, |m, i| m.exchange_rate(i, $k))
+                .unit(&$rate)
+                .describe(concat!("Time derivative of UAV {i}'s continuous state: ", $desc))
+                .per($n)
+                .derivative_of($name),
+        ]
+    };
+}
+
+/// m/s^2, for the derivative of the airspeed.
+const METRE_PER_SECOND_SQUARED: Unit = Unit { name: "m/s2", base: &[("m", 1), ("s", -2)], display: None };
+
 /// Every variable of a formation of `n` UAVs.
 pub fn variables(n: usize) -> Vec<Var> {
     let last = i32::try_from(n).unwrap_or(i32::MAX);
     vec![
+        vec![
         // ----- parameters -------------------------------------------------------------------
         param!("V0", Tunable, METRE_PER_SECOND, Rule::Positive, "Nominal cruise airspeed", v0),
         param!("rho", Fixed, METRE, Rule::Positive, "Orbit radius", rho),
@@ -248,7 +272,19 @@ pub fn variables(n: usize) -> Vec<Var> {
         output!("uav[{i}].throttle", ONE, "Throttle of UAV {i}, 0..1 (kinematic: 0, no actuators)", aircraft.throttle; n),
         output!("uav[{i}].elevator", RADIAN, "Elevator deflection of UAV {i} (kinematic: 0, no actuators)", aircraft.elevator; n),
         output!("uav[{i}].aileron", RADIAN, "Aileron deflection of UAV {i} (kinematic: 0, no actuators)", aircraft.aileron; n),
+        ],
+        // ----- continuous states and their derivatives (Model Exchange; kinematic aircraft) ----
+        state!("uav[{i}].x.north", "der(uav[{i}].x.north)", 0, METRE, METRE_PER_SECOND, 100.0, "North position", n),
+        state!("uav[{i}].x.east", "der(uav[{i}].x.east)", 1, METRE, METRE_PER_SECOND, 100.0, "East position", n),
+        state!("uav[{i}].x.altitude", "der(uav[{i}].x.altitude)", 2, METRE, METRE_PER_SECOND, 100.0, "Altitude", n),
+        state!("uav[{i}].x.airspeed", "der(uav[{i}].x.airspeed)", 3, METRE_PER_SECOND, METRE_PER_SECOND_SQUARED, 10.0, "Airspeed", n),
+        state!("uav[{i}].x.heading", "der(uav[{i}].x.heading)", 4, RADIAN, RADIAN_PER_SECOND, 1.0, "Air-relative heading chi (not wrapped)", n),
+        state!("uav[{i}].x.desired_next", "der(uav[{i}].x.desired_next)", 5, RADIAN, RADIAN_PER_SECOND, 1.0, "Desired-shift copy to the successor", n),
+        state!("uav[{i}].x.desired_prev", "der(uav[{i}].x.desired_prev)", 6, RADIAN, RADIAN_PER_SECOND, 1.0, "Desired-shift copy from the predecessor", n),
     ]
+    .into_iter()
+    .flatten()
+    .collect()
 }
 
 #[cfg(test)]
@@ -262,7 +298,11 @@ mod tests {
         for n in [2, 4, 7] {
             let table = Table::new(variables(n));
             table.check().expect("conventions");
-            assert_eq!(table.count() as usize, 32 + 28 * n, "32 scalars and 28 rows per UAV");
+            assert_eq!(
+                table.count() as usize,
+                32 + 42 * n,
+                "32 scalars and 42 rows per UAV (28 + 7 states and 7 derivatives)"
+            );
             for v in table.iter() {
                 assert_eq!(table.resolve(v.vr).map(|r| r.name()), Some(v.name()), "resolve inverts iter");
             }

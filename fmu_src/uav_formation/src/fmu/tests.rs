@@ -100,12 +100,14 @@ impl Fmu {
         assert_eq!(unsafe { fmi2GetInteger(self.c, &self.vr(name), 1, &mut x) }, OK, "get {name}");
         x
     }
-    fn reals(&self) -> Vec<f64> {
+    /// Every Real as its bit pattern: "bit-identical" literally (and NaN, which the continuous
+    /// states report with the 6-DOF aircraft, equals itself).
+    fn reals(&self) -> Vec<u64> {
         let vrs: Vec<u32> =
             self.table.iter().filter(|v| v.spec.access.var_type() == VarType::Real).map(|v| v.vr).collect();
         let mut out = vec![0.0; vrs.len()];
         assert_eq!(unsafe { fmi2GetReal(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) }, OK);
-        out
+        out.into_iter().map(f64::to_bits).collect()
     }
     fn init(&self) {
         unsafe {

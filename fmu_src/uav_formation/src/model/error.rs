@@ -25,4 +25,8 @@ pub enum FormationError {
     TooManySteps { step: f64, needed: f64, step_size: f64, limit: i32 },
     #[error("the integration diverged before t = {time}: {what} is not finite")]
     Diverged { time: f64, what: String },
+    #[error(
+        "uav_model = six_dof runs in Co-Simulation only: Model Exchange integrates the kinematic aircraft's {per_uav} states per UAV that modelDescription.xml declares (and the gusts' noise is tied to the FMU's own RK4 grid)"
+    )]
+    ExchangeNeedsKinematic { per_uav: usize },
 }

@@ -15,6 +15,9 @@ use rand_chacha::rand_core::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
+mod exchange;
+pub use exchange::STATES_PER_UAV;
+
 impl StateVector for DesiredCopies {
     fn add_scaled(&self, h: f64, r: &Self) -> Self {
         DesiredCopies { next: self.next + h * r.next, prev: self.prev + h * r.prev }

@@ -99,4 +99,19 @@ impl Simulation {
     pub fn advance(&mut self, t_end: f64, environment: Environment) -> Vec<FormationEvent> {
         each!(self, f => f.advance(t_end, environment))
     }
+
+    /// The kinematic formation (the one Model Exchange runs), if the kinematic aircraft flies.
+    pub fn kinematic(&self) -> Option<&Formation<KinematicAircraft>> {
+        match self {
+            Simulation::Kinematic(f) => Some(f),
+            Simulation::SixDof(_) => None,
+        }
+    }
+
+    pub fn kinematic_mut(&mut self) -> Option<&mut Formation<KinematicAircraft>> {
+        match self {
+            Simulation::Kinematic(f) => Some(f),
+            Simulation::SixDof(_) => None,
+        }
+    }
 }
