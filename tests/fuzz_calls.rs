@@ -1527,7 +1527,9 @@ impl<'e> Run<'e> {
         let (n, ty, g, cbp): (*const c_char, fmi2Type, *const c_char, *const fmi2CallbackFunctions) = match variant {
             1 => (null(), cs, guid, &cb),
             2 => (c"".as_ptr(), cs, guid, &cb),
-            3 => (c_name.as_ptr(), fmi2Type_fmi2ModelExchange, guid, &cb),
+            // An fmuType that is neither interface (MovingTarget offers Model Exchange, so that is no
+            // longer an invalid argument for every FMU; the layer tests cover Model Exchange).
+            3 => (c_name.as_ptr(), 7, guid, &cb),
             4 => (c_name.as_ptr(), cs, wrong_guid.as_ptr(), &cb),
             5 => (c_name.as_ptr(), cs, null(), &cb),
             6 => (c_name.as_ptr(), cs, guid, null()),
