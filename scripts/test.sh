@@ -17,7 +17,7 @@ scripts/build_fmu.sh
 # re-simulates and compares.
 .venv/bin/python examples/reference_results.py --fmu target/fmu/UavFormation.fmu
 cargo test --release --workspace
-for fmu in target/fmu/UavFormation.fmu target/fmu/MovingTarget.fmu; do
+for fmu in target/fmu/UavFormation.fmu target/fmu/MovingTarget.fmu target/fmu/fmi3/UavFormation.fmu target/fmu/fmi3/MovingTarget.fmu; do
   .venv/bin/fmpy validate "$fmu"
   .venv/bin/fmutool -input "$fmu" -check
 done

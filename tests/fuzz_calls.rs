@@ -635,7 +635,8 @@ fn read_only(f: F, s: St) -> bool {
 /// The reference table agrees with the layer's own list on every reachable state.
 #[test]
 fn the_reference_table_is_the_layers_table() {
-    use fmi_export::fmi2::{Call, ModelState};
+    use fmi_export::fmi2::Call;
+    use fmi_export::state_machine::{Interface, ModelState};
     let states = [
         (St::Instantiated, ModelState::Instantiated),
         (St::InitializationMode, ModelState::InitializationMode),
@@ -647,7 +648,7 @@ fn the_reference_table_is_the_layers_table() {
     for f in F::ALL {
         let call = Call::ALL.iter().find(|c| c.name() == f.c_name()).unwrap_or_else(|| panic!("{}", f.c_name()));
         for (s, m) in states {
-            assert_eq!(allowed(f, s), call.allowed().contains(m), "{} in {s:?}", f.c_name());
+            assert_eq!(allowed(f, s), call.allowed().permits(Interface::CoSimulation, m), "{} in {s:?}", f.c_name());
         }
     }
 }
@@ -1526,7 +1527,9 @@ impl<'e> Run<'e> {
         let (n, ty, g, cbp): (*const c_char, fmi2Type, *const c_char, *const fmi2CallbackFunctions) = match variant {
             1 => (null(), cs, guid, &cb),
             2 => (c"".as_ptr(), cs, guid, &cb),
-            3 => (c_name.as_ptr(), fmi2Type_fmi2ModelExchange, guid, &cb),
+            // An fmuType that is neither interface (MovingTarget offers Model Exchange, so that is no
+            // longer an invalid argument for every FMU; the layer tests cover Model Exchange).
+            3 => (c_name.as_ptr(), 7, guid, &cb),
             4 => (c_name.as_ptr(), cs, wrong_guid.as_ptr(), &cb),
             5 => (c_name.as_ptr(), cs, null(), &cb),
             6 => (c_name.as_ptr(), cs, guid, null()),
