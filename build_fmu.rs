@@ -205,7 +205,7 @@ fn build<M: Model>(opts: &Options) -> Result<PathBuf, String> {
     let table = fmi_export::variables::Table::<M>::of(structure);
     table.check().map_err(|e| format!("{}: variable table: {e}", info.name))?;
     // documentation/: licence texts of the library's crates and the model's figure (packaging).
-    let docs = packaging::Documentation::of(&opts.root, info.name, info.package)?;
+    let docs = packaging::Documentation::of(&opts.root, &info)?;
     let html = index_html_with::<M>(structure, docs.attachments());
     let suffix = std::env::consts::DLL_SUFFIX;
     // One library serves both archives: it exports the fmi2* and the fmi3* functions.

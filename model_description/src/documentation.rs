@@ -125,15 +125,15 @@ mod tests {
         assert!(!plain.contains("<figure>") && !plain.contains("licenses/"), "nothing attached, nothing shown");
         let attachments = Attachments {
             figure: Some(("UavFormation.png", "Airspeeds & \"errors\" <after> the loss")),
-            licenses: Some("licenses/README.txt"),
+            licenses: Some("licenses/license.txt"),
         };
         let page = index_html_with::<UavFormation>(Uavs(4), attachments);
         let figure = r#"<figure><img src="UavFormation.png" alt="Airspeeds &amp; &quot;errors&quot; &lt;after&gt; the loss" style="max-width:100%"><figcaption>Airspeeds &amp; "errors" &lt;after&gt; the loss</figcaption></figure>"#;
         assert!(page.contains(figure), "{page}");
-        assert!(page.contains(r#"<a href="licenses/README.txt">licenses/README.txt</a>"#));
+        assert!(page.contains(r#"<a href="licenses/license.txt">licenses/license.txt</a>"#));
         // Everything else is the plain page.
         let link = " The licence texts of the crates compiled into the library: \
-                    <a href=\"licenses/README.txt\">licenses/README.txt</a>.";
+                    <a href=\"licenses/license.txt\">licenses/license.txt</a>.";
         assert_eq!(page.replace(&format!("{figure}\n"), "").replace(link, ""), plain);
     }
 }

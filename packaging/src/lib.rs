@@ -1,7 +1,7 @@
 //! What `build_fmu` puts into an FMU's documentation/ folder besides index.html:
 //!
 //! - [`licenses`]: `documentation/licenses/`, the licence texts of every crate compiled into the
-//!   model's library, with an index (`licenses/README.txt`);
+//!   model's library, with an index (`licenses/license.txt`, the entry point FMI 3.0 names);
 //! - the model's figure, if it has one in [`FIGURES`]: a committed image under `docs/figures/`,
 //!   copied to `documentation/` and shown on index.html.
 //!
@@ -10,6 +10,7 @@
 
 pub mod licenses;
 
+use fmi_export::ModelInfo;
 use model_description::Attachments;
 use std::path::Path;
 
@@ -35,12 +36,15 @@ pub struct Documentation {
 }
 
 impl Documentation {
-    /// The licence texts of the crates of `package`'s library (built with its feature `fmu` for
-    /// this machine, as build_fmu builds it) and `model`'s figure, from the workspace at `root`.
-    pub fn of(root: &Path, model: &str, package: &str) -> Result<Self, String> {
+    /// The licence texts of the crates of the model's library (its package built with the
+    /// feature `fmu` for this machine, as build_fmu builds it) and the model's figure, from the
+    /// workspace at `root`.
+    pub fn of(root: &Path, info: &ModelInfo) -> Result<Self, String> {
+        let (model, package) = (info.name, info.package);
         let platform = licenses::host_triple()?;
         let crates = licenses::crates_of(&root.join("Cargo.toml"), package, "fmu", &platform)?;
-        let mut files = licenses::documentation_files(&crates, &format!("the library of {model}"), package, &platform);
+        let own = licenses::Own { model, license: info.license, copyright: info.copyright };
+        let mut files = licenses::documentation_files(&crates, own, package, &platform);
         let mut figure = None;
         if let Some((_, file, caption)) = FIGURES.iter().find(|(m, _, _)| *m == model) {
             let path = root.join("docs").join("figures").join(file);

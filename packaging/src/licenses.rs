@@ -19,8 +19,9 @@ use std::process::Command;
 
 /// Folder of the licence texts inside the FMU.
 pub const FOLDER: &str = "documentation/licenses";
-/// The index of the licence texts, relative to documentation/.
-pub const INDEX: &str = "licenses/README.txt";
+/// The entry point of the licence information, relative to documentation/: the name FMI 3.0
+/// gives it (`documentation/licenses/license.{txt|html}`), used in FMI 2.0 archives too.
+pub const INDEX: &str = "licenses/license.txt";
 
 /// One crate of the graph and its licence.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -159,23 +160,34 @@ pub fn crates_of(manifest: &Path, package: &str, features: &str, platform: &str)
         .collect()
 }
 
-/// The files of [`FOLDER`]: the index `README.txt` (every crate with its version, SPDX
-/// expression and files) and each crate's licence files under `<name>-<version>/`. `library` is
-/// the library's path in the FMU, `package` the cargo package it is built from.
+/// What the FMU says of its own licence (its ModelInfo).
+#[derive(Clone, Copy, Debug)]
+pub struct Own<'a> {
+    pub model: &'a str,
+    pub license: &'a str,
+    pub copyright: &'a str,
+}
+
+/// The files of [`FOLDER`]: the entry point `license.txt` (the FMU's own licence, then every
+/// crate with its version, SPDX expression and files) and each crate's licence files under
+/// `<name>-<version>/`. `package` is the cargo package the library is built from.
 pub fn documentation_files(
     crates: &[CrateLicense],
-    library: &str,
+    own: Own<'_>,
     package: &str,
     platform: &str,
 ) -> Vec<(String, Vec<u8>)> {
+    let Own { model, license, copyright } = own;
     let mut index = String::new();
-    let _ = writeln!(index, "Licences of the crates compiled into {library}\n");
+    let _ = writeln!(index, "{model}: licence information\n");
+    let _ = writeln!(index, "{model} is licensed under {license}. {copyright}.\n");
     let _ = writeln!(
         index,
-        "The library is built from the Rust package `{package}` with its feature `fmu` for {platform}.\n\
-         These are the {} packages of its normal dependency graph (`cargo tree -e normal`; build and\n\
-         dev dependencies are not compiled into it, proc-macro crates generate code of it). Each\n\
-         package's licence files are copied as published, into the folder named after it.\n",
+        "Its library is built from the Rust package `{package}` with its feature `fmu` for {platform}.\n\
+         The crates compiled into it are the {} packages of its normal dependency graph (`cargo tree\n\
+         -e normal`; build and dev dependencies are not compiled into it, proc-macro crates generate\n\
+         code of it). Each package's licence files are copied as published, into the folder named\n\
+         after it.\n",
         crates.len()
     );
     let mut files = Vec::new();

@@ -1,4 +1,5 @@
 use super::*;
+use fmi_export::Model;
 use std::collections::BTreeSet;
 use std::path::PathBuf;
 use std::process::Command;
@@ -76,10 +77,14 @@ fn licence_texts_of_the_formation() {
     assert!(named("serde_derive").proc_macro && !serde.proc_macro);
     assert_eq!(named("uav_formation").source, "workspace");
 
-    let files = licenses::documentation_files(&crates, "the library of UavFormation", "uav_formation", "x86_64");
+    let own = licenses::Own { model: "UavFormation", license: "MIT OR Apache-2.0", copyright: "Copyright (c) 2026 X" };
+    let files = licenses::documentation_files(&crates, own, "uav_formation", "x86_64");
     let (index_path, index) = &files[0];
-    assert_eq!(index_path, "documentation/licenses/README.txt");
+    assert_eq!(index_path, "documentation/licenses/license.txt");
     let index = String::from_utf8(index.clone()).expect("utf-8");
+    assert!(index.starts_with(
+        "UavFormation: licence information\n\nUavFormation is licensed under MIT OR Apache-2.0. Copyright (c) 2026 X.\n"
+    ));
     for c in &crates {
         assert!(index.contains(&format!("\n{} {} (", c.name, c.version)), "{} not in the index", c.name);
         for (name, _) in &c.files {
@@ -99,13 +104,15 @@ fn licence_texts_of_the_formation() {
 /// UavFormation's documentation has its figure and the licences; MovingTarget has no figure.
 #[test]
 fn documentation_of_each_model() {
-    let formation = Documentation::of(&root(), "UavFormation", "uav_formation").expect("documentation");
+    let formation = Documentation::of(&root(), &uav_formation::UavFormation::INFO).expect("documentation");
     let (src, caption) = formation.attachments().figure.expect("a figure");
     let (_, png) = formation.files.iter().find(|(p, _)| *p == format!("documentation/{src}")).expect("figure file");
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
     assert!(caption.contains("UAV 3 lost at 300 s"));
-    assert_eq!(formation.attachments().licenses, Some("licenses/README.txt"));
-    let target = Documentation::of(&root(), "MovingTarget", "moving_target").expect("documentation");
+    assert_eq!(formation.attachments().licenses, Some("licenses/license.txt"));
+    let (_, index) = &formation.files[0];
+    assert!(String::from_utf8_lossy(index).starts_with("UavFormation: licence information"));
+    let target = Documentation::of(&root(), &moving_target::MovingTarget::INFO).expect("documentation");
     assert!(target.attachments().figure.is_none());
     assert!(target.files.iter().all(|(p, _)| p.starts_with("documentation/licenses/")));
 }

@@ -9,6 +9,7 @@ import zipfile
 from pathlib import Path
 
 import pytest
+from fmpy import read_model_description
 
 from conftest import REPO_ROOT
 
@@ -36,8 +37,13 @@ def test_every_crate_of_the_library_has_its_licence(fmu_path, package_dirs, pack
     fmu = fmu_path if package == "uav_formation" else MOVING_TARGET
     with zipfile.ZipFile(fmu) as z:
         names = set(z.namelist())
-        index = z.read("documentation/licenses/README.txt").decode()
+        index = z.read("documentation/licenses/license.txt").decode()
         files = {n: z.read(n) for n in names if n.startswith("documentation/licenses/")}
+    # The entry point (FMI 3.0's documentation/licenses/license.txt) starts with the FMU's own
+    # licence, as its modelDescription.xml states it.
+    md = read_model_description(str(fmu))
+    assert index.startswith(f"{md.modelName}: licence information\n\n{md.modelName} is licensed under {md.license}. "
+                            f"{md.copyright}.\n"), index[:300]
     crates = cargo_tree(package)
     assert len(crates) > 10 and (package, "0.1.0") in crates
     # Each crate's entry: "name version (source)", its SPDX expression, then its files or a note.
@@ -79,7 +85,7 @@ def test_the_documentation_page_shows_the_figure(fmu_path):
         [src] = re.findall(r'<figure><img src="([^"]+)"', html)
         png = z.read(f"documentation/{src}")
         assert png == (REPO_ROOT / "docs" / "figures" / src).read_bytes(), "the committed figure, as it is"
-        assert '<a href="licenses/README.txt">' in html
+        assert '<a href="licenses/license.txt">' in html
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 20_000
     with zipfile.ZipFile(MOVING_TARGET) as z:
         assert "<figure>" not in z.read("documentation/index.html").decode(), "MovingTarget has no figure"
