@@ -229,11 +229,12 @@ impl Model for UavFormation {
     // ----- Model Exchange: the kinematic formation ---------------------------------------------
     //
     // Not offered yet: the right-hand side switches where a wrapped angle error crosses +-pi
-    // (the heading error of the kinematic autopilot, the phase-shift errors of the coordination
-    // law), and a variable-step integrator needs event indicators at those switches (fmpy's CVode
-    // stops with "mxstep steps taken" at the first one, t = 1.8 s of the default run). The states,
-    // derivatives and time events below are in place; the indicators are the missing part
-    // (docs/interface.md, "Model Exchange").
+    // (the phase-shift errors of the coordination law, the heading error of the kinematic
+    // autopilot). In the paper's scenario UAV 2's phase error chatters across its switch from
+    // t = 4.2 s, and fmpy's CVode stops there ("mxstep steps taken", t = 4.39 s); a variable-step
+    // integrator needs event indicators at those switches. The states, derivatives and time
+    // events below are in place; the indicators are the missing part (docs/interface.md,
+    // section 11).
     const MODEL_EXCHANGE: bool = false;
 
     fn check_exchange(settings: &Settings) -> Result<(), FormationError> {
