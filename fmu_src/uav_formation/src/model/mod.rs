@@ -28,3 +28,6 @@ mod moving_target_tests;
 
 #[cfg(test)]
 mod behaviour_tests;
+
+#[cfg(test)]
+mod exchange_tests;

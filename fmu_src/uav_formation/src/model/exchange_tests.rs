@@ -1,0 +1,95 @@
+//! Model Exchange's view of the formation (`formation/exchange.rs`) against the formation's own
+//! integrator. An importer that integrates the exported derivatives with the same classical RK4
+//! on the same grid does, element by element, the same floating-point operations as
+//! `Formation::advance` (x + h/2 k1, ..., x + h/6 k1 + h/3 k2 + h/3 k3 + h/6 k4), so it must
+//! reproduce the run bit for bit: the derivatives Model Exchange hands out are exactly the
+//! right-hand side Co-Simulation integrates. The step is a power of two (2^-6 s) so that every
+//! stage time t + h/2, t + h is exact and `advance` takes steps of exactly h.
+
+use super::aircraft::Wind;
+use super::aircraft::kinematic::KinematicAircraft;
+use super::environment::Environment;
+use super::formation::{Formation, STATES_PER_UAV};
+use super::params::{AdaptationMode, FormationParams};
+
+const H: f64 = 1.0 / 64.0;
+
+fn formation() -> (Formation<KinematicAircraft>, Environment) {
+    let p = FormationParams { adaptation: AdaptationMode::Always, step_size: H, ..FormationParams::defaults(4) };
+    let env = Environment { wind: Wind { north: 1.5, east: -0.5, down: 0.0 }, ..Environment::default() };
+    (Formation::new(p, KinematicAircraft::default(), env, 0.0), env)
+}
+
+fn states(f: &Formation<KinematicAircraft>) -> Vec<f64> {
+    (0..4 * STATES_PER_UAV).map(|j| f.exchange_state(j / STATES_PER_UAV, j % STATES_PER_UAV)).collect()
+}
+
+fn set_states(f: &mut Formation<KinematicAircraft>, x: &[f64]) {
+    for (j, &v) in x.iter().enumerate() {
+        f.set_exchange_state(j / STATES_PER_UAV, j % STATES_PER_UAV, v);
+    }
+}
+
+/// The derivative at (t, x), as an importer obtains it: set time and states, evaluate, read.
+fn rate(f: &mut Formation<KinematicAircraft>, env: Environment, t: f64, x: &[f64]) -> Vec<f64> {
+    set_states(f, x);
+    f.evaluate_at(t, env);
+    let mut dx = vec![f64::NAN; x.len()];
+    f.exchange_derivatives(&mut dx);
+    dx
+}
+
+fn axpy(x: &[f64], h: f64, k: &[f64]) -> Vec<f64> {
+    x.iter().zip(k).map(|(x, k)| x + h * k).collect()
+}
+
+#[test]
+fn an_importer_integrating_the_exported_derivatives_reproduces_the_run_bit_for_bit() {
+    let (mut cs, env) = formation();
+    let (mut me, _) = formation();
+    let mut x = states(&me);
+    assert_eq!(x, states(&cs));
+    // 3 s: past UAV 2's first phase-error wrap (t = 1.83 s), where the right-hand side switches.
+    for k in 0..192 {
+        let t = f64::from(k) * H;
+        let k1 = rate(&mut me, env, t, &x);
+        let k2 = rate(&mut me, env, t + 0.5 * H, &axpy(&x, 0.5 * H, &k1));
+        let k3 = rate(&mut me, env, t + 0.5 * H, &axpy(&x, 0.5 * H, &k2));
+        let k4 = rate(&mut me, env, t + H, &axpy(&x, H, &k3));
+        x = axpy(&axpy(&axpy(&axpy(&x, H / 6.0, &k1), H / 3.0, &k2), H / 3.0, &k3), H / 6.0, &k4);
+        cs.advance(t + H, env);
+    }
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&x), bits(&states(&cs)), "Model Exchange's derivatives are Co-Simulation's right-hand side");
+    assert!(x.iter().all(|v| v.is_finite()));
+}
+
+#[test]
+fn each_derivative_variable_is_its_element_of_the_derivative_vector() {
+    let (mut f, env) = formation();
+    for _ in 0..50 {
+        let t = f.time() + H;
+        f.advance(t, env);
+    }
+    f.evaluate_at(f.time(), env);
+    let mut dx = vec![f64::NAN; 4 * STATES_PER_UAV];
+    f.exchange_derivatives(&mut dx);
+    for (j, &d) in dx.iter().enumerate() {
+        assert_eq!(f.exchange_rate(j / STATES_PER_UAV, j % STATES_PER_UAV).to_bits(), d.to_bits(), "element {j}");
+    }
+    // North and east rates are the ground velocity V (cos chi, sin chi) + wind (model.md 5.1).
+    let (v, chi) = (f.exchange_state(0, 3), f.exchange_state(0, 4));
+    assert_eq!(dx[0], v * chi.cos() + 1.5);
+    assert_eq!(dx[1], v * chi.sin() - 0.5);
+}
+
+#[test]
+fn states_round_trip_and_out_of_range_reads_are_nan() {
+    let (mut f, _) = formation();
+    let x: Vec<f64> = (0..4 * STATES_PER_UAV).map(|j| 0.25 * j as f64 - 3.0).collect();
+    set_states(&mut f, &x);
+    assert_eq!(states(&f), x);
+    assert!(f.exchange_state(4, 0).is_nan() && f.exchange_state(0, STATES_PER_UAV).is_nan());
+    f.set_exchange_state(9, 0, 1.0); // ignored, not a panic
+    assert_eq!(states(&f), x);
+}
