@@ -75,8 +75,10 @@ pub fn model_description<M: Model>(structure: M::Structure, fmi: Fmi) -> Result<
         ("generationTool", &tool),
         ("variableNamingConvention", "structured"),
     ];
+    let indicators = table.indicator_references();
+    let indicator_count = indicators.len().to_string();
     if fmi == Fmi::V2 {
-        root.push(("numberOfEventIndicators", "0"));
+        root.push(("numberOfEventIndicators", &indicator_count));
     }
     x.open("fmiModelDescription", &root)?;
     let interface = |x: &mut Xml, element: &str, caps: Vec<(&'static str, String)>| {
@@ -325,6 +327,11 @@ fn write_structure<M: Model>(
     }
     if fmi == Fmi::V2 {
         x.close("InitialUnknowns")?;
+    } else {
+        // FMI 3.0 names the event indicators (FMI 2.0 only counts them).
+        for vr in table.indicator_references() {
+            unknown(x, "EventIndicator", vr, None)?;
+        }
     }
     x.close("ModelStructure")
 }

@@ -77,11 +77,12 @@ def test_moving_target_model_exchange_equals_co_simulation(version):
         assert np.ptp(cs["north"]) > 10.0, "the target moved"
 
 
-def test_uav_formation_offers_co_simulation_only_for_now():
-    # Model Exchange of the formation needs event indicators at the switches of its wrapped
-    # angle errors (docs/interface.md); until they exist the archives do not offer it.
-    for version in (2, 3):
-        md = read_model_description(archive(version, "UavFormation"))
-        assert md.modelExchange is None and md.coSimulation is not None
-    md = read_model_description(archive(2, "MovingTarget"))
-    assert md.modelExchange is not None and md.coSimulation is not None
+@pytest.mark.parametrize("version", [2, 3])
+def test_each_archive_carries_both_interfaces(version):
+    for name in ("UavFormation", "MovingTarget"):
+        md = read_model_description(archive(version, name))
+        assert md.modelExchange is not None and md.coSimulation is not None, name
+    md = read_model_description(archive(version, "UavFormation"))
+    # 7 states and 2 event indicators per UAV (4 UAVs), none for MovingTarget.
+    assert len(md.derivatives) == 28 and md.numberOfEventIndicators == 8
+    assert len(read_model_description(archive(version, "MovingTarget")).derivatives) == 0

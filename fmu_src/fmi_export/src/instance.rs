@@ -23,6 +23,8 @@ pub struct Instance<M: Model> {
     time_vr: Option<u32>,
     /// Model Exchange: the value references of the continuous states, in state-vector order.
     state_vrs: Vec<u32>,
+    /// Model Exchange: the value references of the event indicators.
+    indicator_vrs: Vec<u32>,
     /// Model Exchange: time, states or inputs changed since the run was last evaluated.
     dirty: bool,
     structure: M::Structure,
@@ -114,6 +116,7 @@ impl<M: Model> Instance<M> {
         }
         let time_vr = (fmi == Fmi::V3).then(|| table.count());
         let state_vrs = table.state_references();
+        let indicator_vrs = table.indicator_references();
         Ok(Instance {
             logger,
             state: ModelState::Instantiated,
@@ -121,6 +124,7 @@ impl<M: Model> Instance<M> {
             fmi,
             time_vr,
             state_vrs,
+            indicator_vrs,
             dirty: true,
             table,
             structure,
@@ -551,9 +555,19 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
-    /// The models of this layer have no event indicators (no state events).
-    pub fn check_event_indicators(&self, n: usize) -> FmiResult {
-        if n == 0 { Ok(()) } else { Err(FmiError::refused(format!("ni = {n}, but this FMU has no event indicators"))) }
+    /// The number of event indicators.
+    pub fn indicator_count(&self) -> usize {
+        self.indicator_vrs.len()
+    }
+
+    /// GetEventIndicators: the indicator rows at the evaluated point.
+    pub fn get_event_indicators(&mut self, out: &mut [f64]) -> FmiResult {
+        let ni = self.indicator_count();
+        if out.len() != ni {
+            return Err(FmiError::refused(format!("ni = {}, but this FMU has {ni} event indicators", out.len())));
+        }
+        let vrs = self.indicator_vrs.clone();
+        self.get(&vrs, out)
     }
 
     /// NewDiscreteStates / UpdateDiscreteStates: the event at the current time.
@@ -580,7 +594,7 @@ impl<M: Model> Instance<M> {
     }
 
     /// CompletedIntegratorStep: the model checks its warnings; no event is ever requested here
-    /// (time events come with `nextEventTime`, and there are no state events).
+    /// (time events come with `nextEventTime`, state events with the event indicators).
     pub fn completed_integrator_step(&mut self) -> FmiResult {
         let settings = self.settings.clone();
         let logger = self.logger.clone();

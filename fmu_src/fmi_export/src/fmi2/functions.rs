@@ -161,7 +161,7 @@ macro_rules! fmi2_functions {
         fmi2GetDerivatives(derivatives: *mut fmi2Real, nx: usize) in ME_DERIVATIVES
             => |inst| inst.get_derivatives($crate::ffi::slice_mut(derivatives, nx, "derivatives")?);
         fmi2GetEventIndicators(eventIndicators: *mut fmi2Real, ni: usize) in ME_STATES
-            => |inst| inst.check_event_indicators(ni);
+            => |inst| inst.get_event_indicators($crate::ffi::slice_mut(eventIndicators, ni, "eventIndicators")?);
         fmi2GetContinuousStates(x: *mut fmi2Real, nx: usize) in ME_STATES
             => |inst| inst.get_continuous_states($crate::ffi::slice_mut(x, nx, "x")?);
         fmi2GetNominalsOfContinuousStates(x_nominal: *mut fmi2Real, nx: usize) in ME_NOMINALS

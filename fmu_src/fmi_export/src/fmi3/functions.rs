@@ -273,7 +273,8 @@ macro_rules! fmi3_functions {
             in ME_EVALUATION
             => |inst| inst.get_derivatives($crate::ffi::slice_mut(derivatives, nContinuousStates, "derivatives")?);
         fmi3GetEventIndicators(eventIndicators: *mut fmi3Float64, nEventIndicators: usize)
-            in ME_EVALUATION => |inst| inst.check_event_indicators(nEventIndicators);
+            in ME_EVALUATION
+            => |inst| inst.get_event_indicators($crate::ffi::slice_mut(eventIndicators, nEventIndicators, "eventIndicators")?);
         fmi3GetContinuousStates(continuousStates: *mut fmi3Float64, nContinuousStates: usize)
             in ME_EVALUATION
             => |inst| inst.get_continuous_states($crate::ffi::slice_mut(continuousStates, nContinuousStates, "continuousStates")?);
@@ -281,7 +282,7 @@ macro_rules! fmi3_functions {
             in ME_EVALUATION
             => |inst| inst.get_nominals($crate::ffi::slice_mut(nominals, nContinuousStates, "nominals")?);
         fmi3GetNumberOfEventIndicators(nEventIndicators: *mut usize) in ME_ANY
-            => |inst| $crate::ffi::write(nEventIndicators, 0, "nEventIndicators");
+            => |inst| $crate::ffi::write(nEventIndicators, inst.indicator_count(), "nEventIndicators");
         fmi3GetNumberOfContinuousStates(nContinuousStates: *mut usize) in ME_ANY
             => |inst| $crate::ffi::write(nContinuousStates, inst.state_count(), "nContinuousStates");
 

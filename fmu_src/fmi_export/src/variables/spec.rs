@@ -43,6 +43,9 @@ pub enum Role<M: Model> {
     Derivative {
         of: &'static str,
     },
+    /// Event indicators (Model Exchange): the importer's integrator stops where one changes sign
+    /// and the model handles the event (a switch of its right-hand side).
+    Indicator,
 }
 
 impl<M: Model> Clone for Role<M> {
@@ -215,6 +218,12 @@ impl<M: Model> VarSpec<M> {
     /// Marks the row's elements as continuous states of Model Exchange, written by `set`.
     pub fn state(mut self, set: fn(&mut M, usize, f64), nominal: f64) -> Self {
         self.role = Role::State { set, nominal };
+        self
+    }
+
+    /// Marks the row's elements as event indicators.
+    pub fn indicator(mut self) -> Self {
+        self.role = Role::Indicator;
         self
     }
 

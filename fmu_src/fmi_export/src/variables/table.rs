@@ -121,6 +121,11 @@ impl<M: Model> Table<M> {
         self.state_rows().flat_map(|(row, r)| (0..r.count as u32).map(move |k| self.offsets[row] + k)).collect()
     }
 
+    /// The value references of the event indicators, in value-reference order.
+    pub fn indicator_references(&self) -> Vec<u32> {
+        self.iter().filter(|v| matches!(v.spec.role, Role::Indicator)).map(|v| v.vr).collect()
+    }
+
     /// The value references of the derivatives, in state-vector order (the derivative of state
     /// k is element k).
     pub fn derivative_references(&self) -> Vec<u32> {
@@ -159,7 +164,7 @@ impl<M: Model> Table<M> {
             let real = row.access.var_type() == VarType::Real;
             match row.role {
                 Role::Plain => {}
-                Role::State { .. } | Role::Derivative { .. } if !(computed && real) => {
+                Role::State { .. } | Role::Derivative { .. } | Role::Indicator if !(computed && real) => {
                     return Err(TableError::StateAccess(row.name));
                 }
                 Role::State { .. } => {
@@ -172,6 +177,7 @@ impl<M: Model> Table<M> {
                         return Err(TableError::Derivatives(row.name, n));
                     }
                 }
+                Role::Indicator => {}
                 Role::Derivative { of } => {
                     let state = self.rows.iter().find(|r| r.name == of && matches!(r.role, Role::State { .. }));
                     if state.is_none_or(|s| s.count != row.count) {

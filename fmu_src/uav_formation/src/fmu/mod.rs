@@ -45,6 +45,11 @@ impl UavFormation {
         }
     }
 
+    /// Event indicator `k` of UAV `i` (pi with the 6-DOF aircraft: no events).
+    fn exchange_indicator(&self, i: usize, k: usize) -> f64 {
+        self.sim.kinematic().map_or(std::f64::consts::PI, |f| f.exchange_indicator(i, k))
+    }
+
     /// Its derivative at the current point (NaN with the 6-DOF aircraft).
     fn exchange_rate(&self, i: usize, k: usize) -> f64 {
         self.sim.kinematic().map_or(f64::NAN, |f| f.exchange_rate(i, k))
@@ -228,14 +233,10 @@ impl Model for UavFormation {
 
     // ----- Model Exchange: the kinematic formation ---------------------------------------------
     //
-    // Not offered yet: the right-hand side switches where a wrapped angle error crosses +-pi
-    // (the phase-shift errors of the coordination law, the heading error of the kinematic
-    // autopilot). In the paper's scenario UAV 2's phase error chatters across its switch from
-    // t = 4.2 s, and fmpy's CVode stops there ("mxstep steps taken", t = 4.39 s); a variable-step
-    // integrator needs event indicators at those switches. The states, derivatives and time
-    // events below are in place; the indicators are the missing part (docs/interface.md,
-    // section 11).
-    const MODEL_EXCHANGE: bool = false;
+    // The phase-shift errors switch at +-pi: they are state events (event indicators
+    // `uav[i].z.error_next/prev`, formation/exchange.rs), time events are the scheduled loss and
+    // the re-linkings.
+    const MODEL_EXCHANGE: bool = true;
 
     fn check_exchange(settings: &Settings) -> Result<(), FormationError> {
         match settings.params.uav_model {
@@ -267,6 +268,9 @@ impl Model for UavFormation {
     }
 
     fn completed_integrator_step(&mut self, _settings: &Settings, log: &mut dyn EventLog) {
+        if let Some(f) = self.sim.kinematic_mut() {
+            f.exchange_accept();
+        }
         // The flags were set when the accepted point was evaluated; warn once per UAV.
         let flagged = self.sim.unorbitable().to_vec();
         let before: Vec<Option<f64>> = flagged

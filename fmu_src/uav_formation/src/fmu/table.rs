@@ -281,6 +281,19 @@ pub fn variables(n: usize) -> Vec<Var> {
         state!("uav[{i}].x.heading", "der(uav[{i}].x.heading)", 4, RADIAN, RADIAN_PER_SECOND, 1.0, "Air-relative heading chi (not wrapped)", n),
         state!("uav[{i}].x.desired_next", "der(uav[{i}].x.desired_next)", 5, RADIAN, RADIAN_PER_SECOND, 1.0, "Desired-shift copy to the successor", n),
         state!("uav[{i}].x.desired_prev", "der(uav[{i}].x.desired_prev)", 6, RADIAN, RADIAN_PER_SECOND, 1.0, "Desired-shift copy from the predecessor", n),
+        // ----- event indicators (Model Exchange): the switches of the wrapped phase errors ------
+        vec![
+            Var::local("uav[{i}].z.error_next", |m, i| m.exchange_indicator(i, 0))
+                .unit(&RADIAN)
+                .describe("Event indicator pi - |en| of agent {i}: changes sign where its error to the successor switches at +-pi")
+                .per(n)
+                .indicator(),
+            Var::local("uav[{i}].z.error_prev", |m, i| m.exchange_indicator(i, 1))
+                .unit(&RADIAN)
+                .describe("Event indicator pi - |ep| of agent {i}: changes sign where its error from the predecessor switches at +-pi")
+                .per(n)
+                .indicator(),
+        ],
     ]
     .into_iter()
     .flatten()
@@ -300,8 +313,8 @@ mod tests {
             table.check().expect("conventions");
             assert_eq!(
                 table.count() as usize,
-                32 + 42 * n,
-                "32 scalars and 42 rows per UAV (28 + 7 states and 7 derivatives)"
+                32 + 44 * n,
+                "32 scalars and 44 rows per UAV (28, 7 states, 7 derivatives, 2 event indicators)"
             );
             for v in table.iter() {
                 assert_eq!(table.resolve(v.vr).map(|r| r.name()), Some(v.name()), "resolve inverts iter");

@@ -544,3 +544,61 @@ fn a_diverged_integration_ends_in_the_error_state_and_reset_recovers() {
     f.start(0.0, 2);
     assert_eq!(unsafe { fmi2DoStep(f.c, 0.0, 1.0, 1) }, OK, "the default step size flies again");
 }
+
+/// Model Exchange through the C surface: the state vector, the derivative vector and the event
+/// indicators are the table's variables (`uav[i].x.*`, `der(uav[i].x.*)`, `uav[i].z.*`) in the
+/// same order, bit for bit, at a point the importer set; six_dof is refused with the reason.
+#[test]
+fn model_exchange_vectors_are_the_tables_variables() {
+    let cb = Box::new(callbacks());
+    let (n, g) = (CString::new("me-vectors").unwrap(), CString::new(this_guid()).unwrap());
+    let c = unsafe { fmi2Instantiate(n.as_ptr(), fmi2Type_fmi2ModelExchange, g.as_ptr(), null(), &*cb, 0, 0) };
+    assert!(!c.is_null(), "{:?}", messages("me-vectors"));
+    let table = Table::<UavFormation>::of(UAVS);
+    let vr = |name: &str| table.find(name).expect(name).vr;
+    let (states, derivatives) = (table.state_references(), table.derivative_references());
+    let indicators = table.indicator_references();
+    let nx = states.len();
+    assert_eq!((nx, derivatives.len(), indicators.len()), (7 * UAVS.0, 7 * UAVS.0, 2 * UAVS.0));
+    unsafe {
+        // six_dof (the default aircraft) cannot run as Model Exchange: refused when initialization ends.
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), OK);
+        assert_eq!(fmi2EnterInitializationMode(c), OK);
+        assert_eq!(fmi2ExitInitializationMode(c), ERROR);
+        assert!(messages("me-vectors").iter().any(|m| m.contains("six_dof runs in Co-Simulation only")));
+        assert_eq!(fmi2SetInteger(c, &vr("uav_model"), 1, &1), OK);
+        assert_eq!(fmi2ExitInitializationMode(c), OK);
+        let mut info = std::mem::zeroed::<fmi2EventInfo>();
+        assert_eq!(fmi2NewDiscreteStates(c, &mut info), OK);
+        assert_eq!(fmi2EnterContinuousTimeMode(c), OK);
+        let mut x = vec![0.0; nx];
+        assert_eq!(fmi2GetContinuousStates(c, x.as_mut_ptr(), nx), OK);
+        // Move to a point of the importer's choosing: t = 0.5 s, every state nudged.
+        for (k, v) in x.iter_mut().enumerate() {
+            *v += 0.01 * (k as f64 + 1.0);
+        }
+        assert_eq!(fmi2SetTime(c, 0.5), OK);
+        assert_eq!(fmi2SetContinuousStates(c, x.as_ptr(), nx), OK);
+        let mut back = vec![0.0; nx];
+        assert_eq!(fmi2GetReal(c, states.as_ptr(), nx, back.as_mut_ptr()), OK);
+        assert_eq!(back, x, "the state variables are the state vector");
+        let (mut dx, mut dvars) = (vec![f64::NAN; nx], vec![f64::NAN; nx]);
+        assert_eq!(fmi2GetDerivatives(c, dx.as_mut_ptr(), nx), OK);
+        assert_eq!(fmi2GetReal(c, derivatives.as_ptr(), nx, dvars.as_mut_ptr()), OK);
+        let bits = |v: &[f64]| v.iter().map(|d| d.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&dx), bits(&dvars), "the derivative vector is the der() variables, in state order");
+        // der(north) of UAV 1 is its ground velocity's north component V cos(chi) (no wind).
+        let (v, chi) = (x[states.iter().position(|&s| s == vr("uav[1].x.airspeed")).unwrap()], x[4 * UAVS.0]);
+        assert_eq!(dx[0], v * chi.cos());
+        let (mut z, mut zvars) = (vec![f64::NAN; indicators.len()], vec![f64::NAN; indicators.len()]);
+        assert_eq!(fmi2GetEventIndicators(c, z.as_mut_ptr(), z.len()), OK);
+        assert_eq!(fmi2GetReal(c, indicators.as_ptr(), z.len(), zvars.as_mut_ptr()), OK);
+        assert_eq!(bits(&z), bits(&zvars));
+        assert!(z.iter().all(|&z| (0.0..=std::f64::consts::PI).contains(&z)), "errors inside (-pi, pi]: {z:?}");
+        let mut nominal = vec![0.0; nx];
+        assert_eq!(fmi2GetNominalsOfContinuousStates(c, nominal.as_mut_ptr(), nx), OK);
+        assert_eq!(nominal[0], 100.0, "positions are of the orbit radius' size");
+        assert_eq!(fmi2GetDerivatives(c, dx.as_mut_ptr(), nx - 1), ERROR);
+        fmi2FreeInstance(c);
+    }
+}

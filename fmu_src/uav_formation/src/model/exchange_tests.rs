@@ -20,13 +20,14 @@ fn formation() -> (Formation<KinematicAircraft>, Environment) {
     (Formation::new(p, KinematicAircraft::default(), env, 0.0), env)
 }
 
+/// The state vector in the variable table's order: component `k` of UAV `i` at `k * 4 + i`.
 fn states(f: &Formation<KinematicAircraft>) -> Vec<f64> {
-    (0..4 * STATES_PER_UAV).map(|j| f.exchange_state(j / STATES_PER_UAV, j % STATES_PER_UAV)).collect()
+    (0..4 * STATES_PER_UAV).map(|j| f.exchange_state(j % 4, j / 4)).collect()
 }
 
 fn set_states(f: &mut Formation<KinematicAircraft>, x: &[f64]) {
     for (j, &v) in x.iter().enumerate() {
-        f.set_exchange_state(j / STATES_PER_UAV, j % STATES_PER_UAV, v);
+        f.set_exchange_state(j % 4, j / 4, v);
     }
 }
 
@@ -49,8 +50,10 @@ fn an_importer_integrating_the_exported_derivatives_reproduces_the_run_bit_for_b
     let (mut me, _) = formation();
     let mut x = states(&me);
     assert_eq!(x, states(&cs));
-    // 3 s: past UAV 2's first phase-error wrap (t = 1.83 s), where the right-hand side switches.
-    for k in 0..192 {
+    // 1.75 s: up to UAV 2's first phase-error switch (t = 1.826 s). There co-simulation's wrapped
+    // error jumps, while Model Exchange keeps it on its branch until the importer handles the
+    // state event (tested through fmpy's CVode, tests/python/test_fmi3.py).
+    for k in 0..112 {
         let t = f64::from(k) * H;
         let k1 = rate(&mut me, env, t, &x);
         let k2 = rate(&mut me, env, t + 0.5 * H, &axpy(&x, 0.5 * H, &k1));
@@ -58,6 +61,9 @@ fn an_importer_integrating_the_exported_derivatives_reproduces_the_run_bit_for_b
         let k4 = rate(&mut me, env, t + H, &axpy(&x, H, &k3));
         x = axpy(&axpy(&axpy(&axpy(&x, H / 6.0, &k1), H / 3.0, &k2), H / 3.0, &k3), H / 6.0, &k4);
         cs.advance(t + H, env);
+        set_states(&mut me, &x);
+        me.evaluate_at(t + H, env);
+        me.exchange_accept(); // the importer's completed integrator step
     }
     let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     assert_eq!(bits(&x), bits(&states(&cs)), "Model Exchange's derivatives are Co-Simulation's right-hand side");
@@ -75,12 +81,13 @@ fn each_derivative_variable_is_its_element_of_the_derivative_vector() {
     let mut dx = vec![f64::NAN; 4 * STATES_PER_UAV];
     f.exchange_derivatives(&mut dx);
     for (j, &d) in dx.iter().enumerate() {
-        assert_eq!(f.exchange_rate(j / STATES_PER_UAV, j % STATES_PER_UAV).to_bits(), d.to_bits(), "element {j}");
+        assert_eq!(f.exchange_rate(j % 4, j / 4).to_bits(), d.to_bits(), "element {j}");
     }
-    // North and east rates are the ground velocity V (cos chi, sin chi) + wind (model.md 5.1).
+    // North and east rates of UAV 1 (elements 0 and 4: the north row, then the east row) are
+    // the ground velocity V (cos chi, sin chi) + wind (model.md 5.1).
     let (v, chi) = (f.exchange_state(0, 3), f.exchange_state(0, 4));
     assert_eq!(dx[0], v * chi.cos() + 1.5);
-    assert_eq!(dx[1], v * chi.sin() - 0.5);
+    assert_eq!(dx[4], v * chi.sin() - 0.5);
 }
 
 #[test]

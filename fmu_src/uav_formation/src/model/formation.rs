@@ -84,6 +84,11 @@ pub struct Formation<A: Aircraft> {
     /// the formation's (clone = FMU snapshot, serialisation), so a restored run draws the same
     /// samples as the original. Untouched when the aircraft takes no noise (gusts off).
     gust_rng: ChaCha8Rng,
+    /// Model Exchange only (`None` in co-simulation): per UAV, the phase-shift errors (en, ep)
+    /// at the last accepted point, the branch on which the errors stay continuous between
+    /// events (`exchange.rs`).
+    #[serde(default)]
+    branches: Option<Vec<(f64, f64)>>,
 }
 
 /// Something that happened in a step, for the FMU's `logEvents` category; times are model
@@ -125,6 +130,7 @@ impl<A: Aircraft> Formation<A> {
             unorbitable: vec![None; n],
             outputs: FormationOutputs::default(),
             gust_rng,
+            branches: None,
         };
         f.fire_due_events(&mut Vec::new());
         f.update_outputs();
@@ -179,6 +185,7 @@ impl<A: Aircraft> Formation<A> {
             ("neighbours", self.neighbours.len()),
             ("outputs", self.outputs.uavs.len()),
             ("unorbitable flags", self.unorbitable.len()),
+            ("exchange branches", self.branches.as_ref().map_or(n, Vec::len)),
         ];
         if let Some((what, len)) = lengths.into_iter().find(|(_, len)| *len != n) {
             return Err(FormationError::Shape { what, len, expected: n });
@@ -332,7 +339,12 @@ impl<A: Aircraft> Formation<A> {
 
     fn coordination(&self, i: usize, angles: &[(f64, f64)], copies: &DesiredCopies) -> Coordination {
         let nb = self.neighbours[i];
-        coordinate(&self.params, angles[i].0, nb.succ.map(|j| angles[j].0), nb.pred.map(|j| angles[j].0), copies)
+        let c =
+            coordinate(&self.params, angles[i].0, nb.succ.map(|j| angles[j].0), nb.pred.map(|j| angles[j].0), copies);
+        match self.branches.as_ref().and_then(|b| b.get(i)) {
+            None => c,
+            Some(&branch) => exchange::on_branch(&self.params, c, branch),
+        }
     }
 
     fn commands(&self, kin: &Kinematics, angle: (f64, f64), c: &Coordination) -> OrbitCommand {

@@ -3,6 +3,13 @@
 //! (model.md sections 1-5, the same `derivative` its own RK4 uses) and acts on its time events
 //! (the scheduled loss and the re-linking `detection_delay` after each loss).
 //!
+//! The coordination law's phase-shift errors are wrapped into (-pi, pi] (paper eq. 1-3), so the
+//! right-hand side switches where an error crosses +-pi. Co-simulation's fixed RK4 grid steps
+//! through that; a variable-step integrator needs the switch as a state event: between events
+//! each error stays on the branch of the last accepted point (`branches`, continuous past +-pi),
+//! the event indicators pi - |error| change sign at the switch, and the event moves the error
+//! back into (-pi, pi]. On the principal branch the errors are the wrapped ones, bit for bit.
+//!
 //! The continuous state of UAV i is, in this order, the kinematic aircraft's north, east,
 //! altitude, airspeed V and air-relative heading chi (Beard & McLain eq. 9.19-9.20 form, model.md
 //! 5.1) and the agent's two desired-shift copies (paper eq. 4). Within Model Exchange the target
@@ -10,8 +17,12 @@
 
 use super::{Formation, FormationEvent};
 use crate::model::aircraft::kinematic::{KinematicAircraft, KinematicState};
+use crate::model::angles::wrap;
 use crate::model::environment::Environment;
+use crate::model::params::FormationParams;
 use crate::model::phase::DesiredCopies;
+use crate::model::phase::{Coordination, speed_command};
+use std::f64::consts::{PI, TAU};
 
 /// Continuous states per UAV.
 pub const STATES_PER_UAV: usize = 7;
@@ -20,7 +31,45 @@ fn flatten(x: &KinematicState, d: &DesiredCopies) -> [f64; STATES_PER_UAV] {
     [x.north, x.east, x.altitude, x.airspeed, x.chi, d.next, d.prev]
 }
 
+/// `e` moved by whole turns to within pi of `reference`; `e` itself, the same bits, when it is
+/// already there (so that on the principal branch Model Exchange computes what co-simulation does).
+fn branch_near(e: f64, reference: f64) -> f64 {
+    let turns = ((reference - e) / TAU).round();
+    if turns == 0.0 { e } else { e + turns * TAU }
+}
+
+/// Agent i's coordination with its errors on the branch `(next, prev)` of the last accepted
+/// point: the interaction and the speed command follow the continued errors.
+pub(super) fn on_branch(p: &FormationParams, c: Coordination, (next, prev): (f64, f64)) -> Coordination {
+    let error_next = c.error_next.map(|e| branch_near(e, next));
+    let error_prev = c.error_prev.map(|e| branch_near(e, prev));
+    if error_next == c.error_next && error_prev == c.error_prev {
+        return c;
+    }
+    let interaction = error_next.unwrap_or(0.0) - error_prev.unwrap_or(0.0);
+    Coordination { error_next, error_prev, interaction, speed_cmd: speed_command(p, interaction), ..c }
+}
+
 impl Formation<KinematicAircraft> {
+    /// The phase-shift errors (en, ep) of every UAV as the outputs hold them.
+    fn current_errors(&self) -> Vec<(f64, f64)> {
+        self.outputs.uavs.iter().map(|u| (u.error_next, u.error_prev)).collect()
+    }
+
+    /// Event indicator `k` of UAV `i` (0: en, 1: ep): pi - |error|, which changes sign where the
+    /// error leaves (-pi, pi]; pi (no event) for a lost UAV or a missing neighbour.
+    pub fn exchange_indicator(&self, i: usize, k: usize) -> f64 {
+        match self.outputs.uavs.get(i).filter(|u| u.alive) {
+            Some(u) => PI - [u.error_next, u.error_prev].get(k).copied().unwrap_or(0.0).abs(),
+            None => PI,
+        }
+    }
+
+    /// The importer accepted the evaluated point: the errors continue from here.
+    pub fn exchange_accept(&mut self) {
+        self.branches = Some(self.current_errors());
+    }
+
     /// Component `k` of UAV `i`'s continuous state (NaN out of range).
     pub fn exchange_state(&self, i: usize, k: usize) -> f64 {
         match (self.state.aircraft.get(i), self.state.copies.get(i)) {
@@ -52,15 +101,23 @@ impl Formation<KinematicAircraft> {
         self.step_start = t;
         self.environment = environment;
         self.update_outputs();
+        if self.branches.is_none() {
+            self.exchange_accept(); // the principal branch, at the first evaluation
+        }
     }
 
-    /// The derivative of the whole continuous state at the evaluated point, UAV by UAV in the
-    /// order of [`Formation::exchange_state`]; lost UAVs are frozen (zero rates).
+    /// The derivative of the whole continuous state at the evaluated point, in the order of the
+    /// variable table's state rows: component by component (`k` of [`STATES_PER_UAV`]), each over
+    /// the UAVs, i.e. `dx[k * n + i]` for component `k` of UAV `i`; lost UAVs are frozen (zero
+    /// rates).
     pub fn exchange_derivatives(&self, dx: &mut [f64]) {
         let rate = self.derivative(self.time, &self.state, &[]);
-        for (i, chunk) in dx.chunks_mut(STATES_PER_UAV).enumerate() {
-            if let (Some(x), Some(d)) = (rate.aircraft.get(i), rate.copies.get(i)) {
-                chunk.copy_from_slice(&flatten(x, d)[..chunk.len()]);
+        let n = rate.aircraft.len();
+        for (i, (x, d)) in rate.aircraft.iter().zip(&rate.copies).enumerate() {
+            for (k, value) in flatten(x, d).into_iter().enumerate() {
+                if let Some(slot) = dx.get_mut(k * n + i) {
+                    *slot = value;
+                }
             }
         }
     }
@@ -79,6 +136,9 @@ impl Formation<KinematicAircraft> {
     /// and returns the next time event (elapsed time), if any.
     pub fn exchange_event(&mut self, events: &mut Vec<FormationEvent>) -> Option<f64> {
         self.fire_due_events(events);
+        self.update_outputs();
+        // A state event: every error back into (-pi, pi] (the switch happens here).
+        self.branches = Some(self.current_errors().into_iter().map(|(n, p)| (wrap(n), wrap(p))).collect());
         self.update_outputs();
         self.next_event_time()
     }
