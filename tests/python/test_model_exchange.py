@@ -65,3 +65,18 @@ def test_model_exchange_reaches_the_analytic_post_loss_speed(pair, params):
         v_star = params["V0"]  # the adaptation restores the nominal speed (paper, eq. 4)
     assert abs(me["formation_speed"][-1] - v_star) < 1e-6, (me["formation_speed"][-1], v_star)
     assert math.isfinite(me["formation_speed"][-1])
+
+
+@pytest.mark.parametrize("course0", [0.0, 1.5, 3.0, -2.0])
+def test_model_exchange_from_initial_courses_around_the_circle(course0):
+    """Initial courses spread over the circle (UAV i at course0 + 0.7 i) put some UAVs' commanded
+    heading behind them, where the kinematic autopilot's wrapped heading error switches at +-pi.
+    That switch repels (on either side the autopilot turns away from the opposite heading), so
+    CVode steps over it without an event; the run completes and agrees with Co-Simulation at
+    300 s within the same 1e-6 m/s (module docstring)."""
+    start = {"uav_model": KINEMATIC, **{f"uav[{i}].course0": course0 + 0.7 * i for i in range(1, 5)}}
+    kw = dict(stop_time=300.0, output_interval=0.1, start_values=start, output=OUTPUTS)
+    cs = fmpy.simulate_fmu(str(ARCHIVES[2]), fmi_type="CoSimulation", **kw)
+    me = fmpy.simulate_fmu(str(ARCHIVES[2]), fmi_type="ModelExchange", solver="CVode", relative_tolerance=1e-8, **kw)
+    for name in OUTPUTS[2:] + ["formation_speed"]:
+        assert abs(me[name][-1] - cs[name][-1]) < 1e-6, (name, me[name][-1], cs[name][-1])
