@@ -50,10 +50,10 @@ fn an_importer_integrating_the_exported_derivatives_reproduces_the_run_bit_for_b
     let (mut me, _) = formation();
     let mut x = states(&me);
     assert_eq!(x, states(&cs));
-    // 1.75 s: up to UAV 2's first phase-error switch (t = 1.826 s). There co-simulation's wrapped
-    // error jumps, while Model Exchange keeps it on its branch until the importer handles the
-    // state event (tested through fmpy's CVode, tests/python/test_fmi3.py).
-    for k in 0..112 {
+    // 5 s of the transient, with the importer's completed-step calls. (No phase error reaches
+    // +-pi here; across a switch Model Exchange keeps the error on its branch until the importer
+    // handles the state event: `a_phase_error_across_pi_is_a_state_event`.)
+    for k in 0..320 {
         let t = f64::from(k) * H;
         let k1 = rate(&mut me, env, t, &x);
         let k2 = rate(&mut me, env, t + 0.5 * H, &axpy(&x, 0.5 * H, &k1));
@@ -99,4 +99,33 @@ fn states_round_trip_and_out_of_range_reads_are_nan() {
     assert!(f.exchange_state(4, 0).is_nan() && f.exchange_state(0, STATES_PER_UAV).is_nan());
     f.set_exchange_state(9, 0, 1.0); // ignored, not a panic
     assert_eq!(states(&f), x);
+}
+
+/// A phase-shift error pushed across +pi: between events it continues past pi on its branch and
+/// its indicator pi - |e| turns negative (the importer's root finder sees the sign change); the
+/// event moves it into (-pi, pi], where co-simulation's wrapped error is, and the indicator is
+/// positive again.
+#[test]
+fn a_phase_error_across_pi_is_a_state_event() {
+    use std::f64::consts::PI;
+    let (mut f, env) = formation();
+    f.evaluate_at(0.0, env);
+    let s = f.outputs().uavs[0].shift_next;
+    // Put UAV 1's error to its successor at pi - 0.05, then make that the principal branch.
+    f.set_exchange_state(0, 5, s - (PI - 0.05));
+    f.evaluate_at(0.0, env);
+    f.exchange_event(&mut Vec::new());
+    assert!((f.outputs().uavs[0].error_next - (PI - 0.05)).abs() < 1e-12);
+    assert!((f.exchange_indicator(0, 0) - 0.05).abs() < 1e-12);
+    f.exchange_accept();
+    // The copy moves by 0.1: the true error is pi + 0.05, which co-simulation wraps to -pi + 0.05.
+    f.set_exchange_state(0, 5, s - (PI - 0.05) - 0.1);
+    f.evaluate_at(0.0, env);
+    assert!((f.outputs().uavs[0].error_next - (PI + 0.05)).abs() < 1e-12, "continued past pi");
+    assert!((f.exchange_indicator(0, 0) + 0.05).abs() < 1e-12, "the indicator changed sign");
+    f.exchange_event(&mut Vec::new());
+    assert!((f.outputs().uavs[0].error_next - (-PI + 0.05)).abs() < 1e-12, "the event wrapped it");
+    assert!((f.exchange_indicator(0, 0) - 0.05).abs() < 1e-12);
+    // The indicator of the error from the predecessor (UAV 1 has none in the chain) never fires.
+    assert_eq!(f.exchange_indicator(0, 1), PI);
 }
