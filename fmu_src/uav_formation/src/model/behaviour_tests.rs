@@ -401,6 +401,32 @@ fn losing_uav_2_of_the_chain_settles_at_the_analytic_speed() {
     }
 }
 
+/// The formation-wide outputs at that equilibrium (chain, UAV 2 lost, 900 s): the survivors'
+/// errors are en_1 = x*, ep_3 = -2 x*, en_3 = -x*, ep_4 = -x* (and no ep_1, no en_4), so
+/// E = 1/4 sum (en^2 + ep^2) = 1/4 (1 + 4 + 1 + 1) x*^2 = 7/4 x*^2 (paper eq. 2), and the
+/// formation speed, the mean airspeed of the 3 survivors (the lost UAV's frozen airspeed left
+/// out), is V*. Tolerances: each error lies within FLOOR of its equilibrium value, so
+/// |E - 7/4 x*^2| <= 1/4 sum |e - e*| |e + e*| <= 1/4 (2 sum |e*| + 4 FLOOR) FLOOR
+/// = (2.5 x* + FLOOR) FLOOR < FLOOR (x* = pi/117 = 0.027); each airspeed lies within FLOOR of V*,
+/// and so does their mean.
+#[test]
+fn objective_and_formation_speed_at_the_post_loss_equilibrium() {
+    let p = FormationParams { lost_uav: 2, ..kinematic(4) };
+    let x_star = (p.pattern[1] - p.pattern[0]) / 3.0;
+    let v_star = analytic_speed(&p, 3.0 * x_star, 3);
+    let sim = run(p, 900.0);
+    let o = sim.outputs();
+    assert_eq!(o.alive_count, 3);
+    assert!((o.uavs[1].aircraft.motion.airspeed - v_star).abs() > 0.1, "the lost UAV flew another speed");
+    let objective = 1.75 * x_star * x_star;
+    eprintln!(
+        "E {:.15e} vs 7/4 x*^2 {objective:.15e}; formation speed {:.15} vs V* {v_star:.15}",
+        o.objective, o.formation_speed
+    );
+    assert!((o.objective - objective).abs() < FLOOR, "E {} vs {objective}", o.objective);
+    assert!((o.formation_speed - v_star).abs() < FLOOR, "formation speed {} vs V* {v_star}", o.formation_speed);
+}
+
 /// The paper's 4-UAV ring (D4 = 2 pi - D1 - D2 - D3 = 0.0638 rad), started on the orbit in index
 /// order. Losing UAV 1 re-links 4 -> 2 with dn_4 = D4 and dp_2 = D1: x* = (D1 - D4)/3 = 0.677 rad,
 /// V* = 13.634 m/s; losing UAV 4 re-links 3 -> 1 with dn_3 = D3 and dp_1 = D4:

@@ -436,3 +436,7 @@ fn initial_copies(p: &FormationParams) -> Vec<DesiredCopies> {
         })
         .collect()
 }
+
+#[cfg(test)]
+#[path = "formation_tests.rs"]
+mod tests;

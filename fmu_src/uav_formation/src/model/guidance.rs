@@ -238,4 +238,67 @@ mod tests {
             assert!(!t.saturated);
         }
     }
+
+    /// The limit is exclusive: |a| exactly ORBITABLE_FRACTION V is still orbitable ("exceeded",
+    /// `saturated`), nothing is scaled, and the heading keeps its airspeed sensitivity. With the
+    /// wind zero and v_t = (limit, 0), |a| = hypot(limit, 0) = limit exactly (hypot is exact for a
+    /// zero component), so the comparison sees the boundary itself. On the side where u is along
+    /// a (chi_rel = 0) b = |a|, b' = 0 and R = V exactly: s = V - |a| = (1 - fraction) V, the
+    /// slowest relative speed of the orbit, one rounding of a difference of numbers below V.
+    #[test]
+    fn exactly_at_the_limit_the_target_is_orbitable() {
+        for v in [10.0, 12.0, 13.7] {
+            let limit = ORBITABLE_FRACTION * v;
+            for vt in [(limit, 0.0), (0.0, -limit)] {
+                let chi = vt.1.atan2(vt.0);
+                let t = WindTriangle::solve(chi, vt, (0.0, 0.0), v);
+                assert!(!t.saturated, "|a| = {limit} = fraction V is not beyond the limit");
+                // 1e-12: the differences of numbers below 14 above, plus sin/cos of chi.
+                assert!((t.s - (v - limit)).abs() < 1e-12, "s {} vs V - |a| {}", t.s, v - limit);
+                // Unsaturated: d psi_c / dV = -b' / (R V), and b' = 0 along a; across a
+                // (chi_rel = chi + pi/2) b' = -|a| and R = sqrt(V^2 - |a|^2): |a| / (R V) > 0.
+                let across = WindTriangle::solve(chi + FRAC_PI_2, vt, (0.0, 0.0), v);
+                // R^2 = V^2 - |a|^2 = 0.0199 V^2 cancels 6 bits: a relative 1e-12 covers it.
+                let expected = limit / (((v - limit) * (v + limit)).sqrt() * v);
+                assert!(!across.saturated);
+                assert!((across.heading_per_airspeed - expected).abs() < 1e-12 * expected, "{across:?}");
+            }
+        }
+    }
+
+    /// No horizontal airspeed (V = 0, e.g. a 6-DOF aircraft in a vertical dive): the triangle
+    /// degenerates to s = R = 0 and the guards keep every output finite and exact: the heading gain
+    /// s / R is taken as 1 (its value for b' = 0, where s / R = 1 - b / R is undefined only because
+    /// R = 0), no airspeed sensitivity, no course rate. Both branches: a target moving against the
+    /// wind (|a| > 0 = fraction V: saturated, a scaled to 0) and a target drifting with the wind
+    /// (a = 0: |a| = 0 is not above the limit 0).
+    #[test]
+    fn zero_airspeed_gives_finite_commands() {
+        for (vt, w, saturated) in [((2.0, -1.0), (0.0, 3.0), true), ((1.5, -2.0), (1.5, -2.0), false)] {
+            for k in 0..8 {
+                let chi = f64::from(k) * TAU / 8.0 - 3.0;
+                let t = WindTriangle::solve(chi, vt, w, 0.0);
+                assert_eq!(t.saturated, saturated);
+                assert_eq!((t.s, t.heading_gain, t.heading_per_airspeed, t.course_gain), (0.0, 1.0, 0.0, 0.0), "{t:?}");
+                assert!(t.course_offset.is_finite() && t.heading_offset.is_finite(), "{t:?}");
+            }
+        }
+    }
+
+    /// Zero ground velocity: a headwind of exactly the airspeed (wind (-V, 0), the aircraft heading
+    /// north) holds the aircraft still over the ground while a target moving south at V/2 recedes
+    /// at s = V/2 along u = north. Exactly: a = v_t - wind = (V/2, 0), at chi_rel = 0 b = V/2,
+    /// b' = 0, R = V, s = V/2, and the ground velocity v + s u = (-V/2 + V/2, 0) = 0 with no
+    /// rounding (halves and sums of small integers). The course of a zero ground velocity is
+    /// undefined; its rate is taken as 0 (no feed-forward) rather than 0/0.
+    #[test]
+    fn zero_ground_velocity_has_no_course_rate() {
+        for v in [10.0, 12.0] {
+            let t = WindTriangle::solve(0.0, (-0.5 * v, 0.0), (-v, 0.0), v);
+            assert!(!t.saturated);
+            assert_eq!((t.s, t.heading_offset, t.heading_gain), (0.5 * v, 0.0, 0.5));
+            assert_eq!(t.course_gain, 0.0, "{t:?}");
+            assert!(t.course_offset.is_finite());
+        }
+    }
 }

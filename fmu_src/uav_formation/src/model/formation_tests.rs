@@ -1,0 +1,281 @@
+//! The formation's event and step machinery (formation.rs): where the integrator lands, how many
+//! RK4 steps it takes, when losses and re-linkings happen, model time versus elapsed time, and
+//! the checks of a restored formation. A child module of `formation`, so that `check` can be
+//! shown corrupted formations.
+//!
+//! Tolerances. Most assertions here are exact: two runs that perform the same floating-point
+//! operations in the same order give the same bits, so where the code promises that an event
+//! between communication points is integrated as if it were one, or that a run does not depend on
+//! where its clock starts, the runs must agree bit for bit, and a count of RK4 steps is an
+//! integer.
+
+use super::*;
+use crate::model::aircraft::kinematic::{KinematicAircraft, KinematicState};
+use crate::model::aircraft::{AircraftReport, Commands, Kinematics, Wind};
+use crate::model::params::{InitialCondition, UavModelKind};
+use std::cell::Cell;
+
+fn kinematic(n: usize) -> FormationParams {
+    FormationParams {
+        adaptation: AdaptationMode::Off,
+        lost_uav: 0,
+        uav_model: UavModelKind::Kinematic,
+        ..FormationParams::defaults(n)
+    }
+}
+
+fn start(p: FormationParams) -> Formation<KinematicAircraft> {
+    Formation::new(p, KinematicAircraft::default(), Environment::default(), 0.0)
+}
+
+/// Advances from the current time to `t_end` through the communication points k `step`
+/// (k = 1, 2, ...; the last one `t_end`), collecting the events; the `extra` communication
+/// points are inserted where they fall.
+fn advance_to<A: Aircraft>(f: &mut Formation<A>, t_end: f64, step: f64, extra: &[f64]) -> Vec<FormationEvent> {
+    let mut events = Vec::new();
+    let mut k = 1.0;
+    while f.time() < t_end {
+        let grid = (k * step).min(t_end);
+        if grid <= f.time() {
+            k += 1.0;
+            continue;
+        }
+        let t = extra.iter().copied().find(|&x| x > f.time() && x < grid).unwrap_or(grid);
+        events.extend(f.advance(t, Environment::default()));
+    }
+    events
+}
+
+// ---------------------------------------------------------------------------------------------
+// Events between communication points
+
+/// A loss at 300.005 s and its detection at 320.008 s lie between the 0.5 s communication points
+/// and off the 0.01 s RK4 grid. The integrator must stop exactly on each (`next_event_time`) and
+/// go on from there, which is what it does when the master puts a communication point there:
+/// both runs then perform the same operations (the target is still, so the step start that
+/// differs between them does not enter), and they agree bit for bit, states and outputs, at
+/// 330 s. A run that stepped over an event and fired it at the end of the step would differ: the
+/// steps around the event would be other steps.
+#[test]
+fn an_event_between_communication_points_is_integrated_as_a_communication_point() {
+    let p = FormationParams { lost_uav: 3, loss_time: 300.005, detection_delay: 20.003, ..kinematic(4) };
+    let (mut a, mut b) = (start(p.clone()), start(p.clone()));
+    let events = advance_to(&mut a, 330.0, 0.5, &[]);
+    let detection = p.loss_time + p.detection_delay;
+    let events_b = advance_to(&mut b, 330.0, 0.5, &[p.loss_time, detection]);
+    assert_eq!(
+        events,
+        vec![FormationEvent::Lost { uav: 2, time: 300.005 }, FormationEvent::Relinked { uav: 2, time: detection }]
+    );
+    assert_eq!(events, events_b);
+    assert_eq!(a.state(), b.state(), "the events are not landed on exactly");
+    assert_eq!(a.outputs(), b.outputs());
+}
+
+/// The lost UAV freezes at its state at the loss time itself: bit for bit the state a run without
+/// the loss has at a communication point at 300.005 s (up to the loss both runs perform the same
+/// operations: the pending loss only cuts the step at 300.005 s, as the communication point
+/// does). A loss fired at the end of the RK4 step after its time would freeze the UAV 0.01 s
+/// later, 0.12 m further along the orbit.
+#[test]
+fn a_lost_uav_freezes_at_its_state_at_the_loss_time() {
+    let p = FormationParams { lost_uav: 3, loss_time: 300.005, ..kinematic(4) };
+    let mut lossy = start(p.clone());
+    advance_to(&mut lossy, 300.5, 0.5, &[]);
+    let mut reference = start(FormationParams { lost_uav: 0, ..p });
+    advance_to(&mut reference, 300.005, 0.5, &[]);
+    assert_eq!(reference.time(), 300.005);
+    assert_eq!(lossy.status()[2], UavStatus { alive: false, lost_at: Some(300.005), linked: false });
+    assert_eq!(lossy.state().aircraft[2], reference.state().aircraft[2]);
+    assert_eq!(lossy.outputs().uavs[2].phase, reference.outputs().uavs[2].phase);
+}
+
+/// The re-linking happens at loss + detection_delay, not before: until then the lost UAV stays a
+/// member of the graph (its neighbours keep using its last state), and the Relinked event comes
+/// out of the communication step that contains the due time. Loss at 300 s, delay 20.003 s.
+#[test]
+fn relinking_waits_for_the_detection_delay() {
+    let p = FormationParams { lost_uav: 3, loss_time: 300.0, detection_delay: 20.003, ..kinematic(4) };
+    let mut f = start(p);
+    let before = advance_to(&mut f, 320.0, 0.5, &[]);
+    assert_eq!(before, vec![FormationEvent::Lost { uav: 2, time: 300.0 }]);
+    assert_eq!(f.status()[2], UavStatus { alive: false, lost_at: Some(300.0), linked: true });
+    assert_eq!(f.neighbours, neighbours(Topology::Chain, &[true; 4]), "still linked through UAV 3");
+    let then = f.advance(320.5, Environment::default());
+    assert_eq!(then, vec![FormationEvent::Relinked { uav: 2, time: 300.0 + 20.003 }]);
+    assert!(!f.status()[2].linked);
+    assert_eq!(f.neighbours, neighbours(Topology::Chain, &[true, true, false, true]));
+}
+
+/// lost_uav = 0 means no loss: loss_time then has no effect at all, not even on the integration
+/// grid. A loss time of 0.005 s (off the 0.01 s grid, inside the first step) gives bit for bit the
+/// run of a loss time that is never reached; had the integrator stopped there, the first step
+/// would be two steps of 0.005 s, whose RK4 truncation error is another.
+#[test]
+fn without_a_lost_uav_the_loss_time_changes_nothing() {
+    let mut a = start(FormationParams { loss_time: 0.005, ..kinematic(4) });
+    let mut b = start(FormationParams { loss_time: 1e9, ..kinematic(4) });
+    assert!(advance_to(&mut a, 20.0, 0.5, &[]).is_empty());
+    advance_to(&mut b, 20.0, 0.5, &[]);
+    assert_eq!(a.state(), b.state());
+    assert!(a.status().iter().all(|s| s.alive && s.linked));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Model time and elapsed time
+
+/// Started at model time 1000 s with the loss at model time 1300 s: the loss happens 300 s after
+/// the start, and the run is bit for bit the run started at 0 with the loss at 300 s (the
+/// integration runs in elapsed time, `start_time`); only the events' times are model times.
+#[test]
+fn events_are_in_model_time_and_the_run_in_elapsed_time() {
+    let p = FormationParams { lost_uav: 3, loss_time: 300.0, detection_delay: 5.0, ..kinematic(4) };
+    let mut at_zero = start(p.clone());
+    let mut at_epoch = Formation::new(
+        FormationParams { loss_time: 1300.0, ..p },
+        KinematicAircraft::default(),
+        Environment::default(),
+        1000.0,
+    );
+    assert_eq!((at_epoch.start_time(), at_epoch.time()), (1000.0, 0.0));
+    let events = advance_to(&mut at_zero, 310.0, 0.5, &[]);
+    let epoch_events = advance_to(&mut at_epoch, 310.0, 0.5, &[]);
+    assert_eq!(
+        events,
+        vec![FormationEvent::Lost { uav: 2, time: 300.0 }, FormationEvent::Relinked { uav: 2, time: 305.0 }]
+    );
+    assert_eq!(
+        epoch_events,
+        vec![FormationEvent::Lost { uav: 2, time: 1300.0 }, FormationEvent::Relinked { uav: 2, time: 1305.0 }]
+    );
+    assert_eq!(at_epoch.status()[2].lost_at, Some(300.0), "lost_at is elapsed time");
+    assert_eq!(at_zero.state(), at_epoch.state());
+}
+
+// ---------------------------------------------------------------------------------------------
+// The RK4 grid: exactly one step of step_size per step_size of time
+
+thread_local! {
+    /// Calls of `Counting::derivative` on this test's thread.
+    static DERIVATIVES: Cell<u64> = const { Cell::new(0) };
+}
+
+/// The kinematic aircraft, counting its right-hand-side evaluations: RK4 evaluates it 4 times per
+/// step for every alive UAV.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+struct Counting(KinematicAircraft);
+
+impl Aircraft for Counting {
+    type State = KinematicState;
+    fn initial_state(&self, init: &InitialCondition, airspeed: f64, wind: &Wind) -> KinematicState {
+        self.0.initial_state(init, airspeed, wind)
+    }
+    fn derivative(&self, x: &KinematicState, cmd: &Commands, wind: &Wind, noise: &GustNoise) -> KinematicState {
+        DERIVATIVES.with(|c| c.set(c.get() + 1));
+        self.0.derivative(x, cmd, wind, noise)
+    }
+    fn kinematics(&self, x: &KinematicState, wind: &Wind) -> Kinematics {
+        self.0.kinematics(x, wind)
+    }
+    fn report(&self, x: &KinematicState, cmd: &Commands, wind: &Wind) -> AircraftReport {
+        self.0.report(x, cmd, wind)
+    }
+}
+
+/// RK4 steps taken by `f` while advancing to `t_end` in communication steps of `step`.
+fn steps_to(f: &mut Formation<Counting>, t_end: f64, step: f64) -> u64 {
+    let before = DERIVATIVES.with(Cell::get);
+    advance_to(f, t_end, step, &[]);
+    let calls = DERIVATIVES.with(Cell::get) - before;
+    let per_step = 4 * f.status().iter().filter(|s| s.alive).count() as u64;
+    assert_eq!(calls % per_step, 0);
+    calls / per_step
+}
+
+/// A communication step of 0.3 s is 30 RK4 steps of 0.01 s: 100 s are 10000 steps, whatever the
+/// communication steps (0.3 s, then a last one of 0.1 s). The sum of thirty 0.01 s steps misses
+/// the communication point by a few ulp of the time (0.01 is not a binary fraction); when it
+/// falls short the remainder is such a sliver (< 1e-12 s here), which the step before must absorb
+/// (`TIME_EPS`, relative to the time) instead of becoming a 31st step. The same at elapsed times
+/// around 20000 s (5.6 hours), where an ulp of the time is 3.6e-12 s and a sliver up to ~1e-10 s,
+/// still far below TIME_EPS times the time (2e-5 s): a tolerance that did not grow with the time
+/// would take those slivers as extra steps. (The way there is flown at step_size 0.5 s, which
+/// the kinematic formation integrates stably: its fastest rate is the 1 1/s lags, h lambda = 0.5
+/// within RK4's stability interval 2.78.)
+#[test]
+fn one_rk4_step_per_step_size_whatever_the_communication_steps() {
+    let p = kinematic(4);
+    let mut f = Formation::new(p.clone(), Counting::default(), Environment::default(), 0.0);
+    assert_eq!(steps_to(&mut f, 100.0, 0.3), 10_000);
+    assert_eq!(steps_to(&mut f, 200.0, 0.5), 10_000);
+    f.retune(FormationParams { step_size: 0.5, ..p.clone() });
+    assert_eq!(steps_to(&mut f, 20_000.0, 100.0), 39_600);
+    f.retune(p);
+    assert_eq!(steps_to(&mut f, 20_100.0, 0.3), 10_000);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The checks of a restored formation
+
+/// `check` accepts the formation as built and refuses each inconsistency a corrupted or foreign
+/// snapshot can carry: other parameters, a vector of the wrong length, a neighbour index out of
+/// range, a time that is not finite or negative, a non-finite start time, a step start after the
+/// current time.
+#[test]
+fn check_refuses_each_inconsistency() {
+    let p = FormationParams { lost_uav: 3, ..kinematic(4) };
+    let mut f = start(p.clone());
+    advance_to(&mut f, 10.0, 0.5, &[]);
+    assert_eq!(f.check(&p), Ok(()));
+    let inconsistent = |g: &Formation<KinematicAircraft>| matches!(g.check(&p), Err(FormationError::Inconsistent(_)));
+
+    assert!(matches!(f.check(&FormationParams { v0: 13.0, ..p.clone() }), Err(FormationError::Inconsistent(_))));
+
+    let shape = |what: &'static str, g: Formation<KinematicAircraft>| {
+        assert_eq!(g.check(&p), Err(FormationError::Shape { what, len: 3, expected: 4 }), "{what}");
+    };
+    let mut g = f.clone();
+    g.state.aircraft.pop();
+    shape("aircraft states", g);
+    let mut g = f.clone();
+    g.state.copies.pop();
+    shape("desired copies", g);
+    let mut g = f.clone();
+    g.status.pop();
+    shape("UAV status", g);
+    let mut g = f.clone();
+    g.neighbours.pop();
+    shape("neighbours", g);
+    let mut g = f.clone();
+    g.outputs.uavs.pop();
+    shape("outputs", g);
+    let mut g = f.clone();
+    g.unorbitable.pop();
+    shape("unorbitable flags", g);
+
+    for (succ, pred) in [(Some(4), None), (None, Some(7))] {
+        let mut g = f.clone();
+        g.neighbours[1] = Neighbours { succ, pred };
+        assert!(inconsistent(&g), "neighbours {succ:?} {pred:?}");
+    }
+    let mut g = f.clone();
+    g.neighbours[1] = Neighbours { succ: Some(3), pred: Some(0) };
+    assert_eq!(g.check(&p), Ok(()), "indices in range are fine");
+
+    for time in [f64::NAN, f64::INFINITY, -1.0] {
+        let mut g = f.clone();
+        (g.time, g.step_start) = (time, time.min(0.0));
+        assert!(inconsistent(&g), "time {time}");
+    }
+    for start_time in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        let mut g = f.clone();
+        g.start_time = start_time;
+        assert!(inconsistent(&g), "start time {start_time}");
+    }
+    let mut g = f.clone();
+    g.step_start = g.time + 0.5;
+    assert!(inconsistent(&g), "step start after the time");
+    let mut g = f.clone();
+    (g.time, g.step_start, g.start_time) = (0.0, 0.0, -50.0);
+    assert_eq!(g.check(&p), Ok(()), "time 0 and a negative start time are fine");
+}
