@@ -301,4 +301,54 @@ mod tests {
             assert!(t.course_offset.is_finite());
         }
     }
+
+    /// On the desired orbit (distance rho) the field's direction chi_rel = phi + lambda pi/2 is
+    /// tangent, so the aircraft moves around the target at phi' = lambda s / rho, and the
+    /// commanded course and heading, functions of phi alone there, change at
+    /// d chi_c / dt = (d chi_c / d phi) lambda s / rho, and likewise psi_c: the rate feed-forwards.
+    /// d/dphi by central differences with step 1e-5 rad (truncation ~1e-10, rounding ~1e-11
+    /// relative, times s / rho < 0.2 1/s): 1e-8 rad/s, far below the 0.01-0.1 rad/s by which the
+    /// rates move with the triangle's gains in these winds. Both orbit directions.
+    #[test]
+    fn the_rate_feed_forwards_are_the_time_derivatives_along_the_orbit() {
+        let h = 1e-5;
+        for lambda in [1, -1] {
+            let p = FormationParams { orbit_direction: lambda, ..FormationParams::defaults(4) };
+            let lambda = p.lambda();
+            for (vt, w, v) in cases() {
+                let wind = Wind { north: w.0, east: w.1, down: 0.0 };
+                for k in 0..36 {
+                    let phi = f64::from(k) * TAU / 36.0 - 3.0;
+                    let chi_rel = phi + lambda * FRAC_PI_2;
+                    let tri = WindTriangle::solve(chi_rel, vt, w, v);
+                    let kin = Kinematics {
+                        course: chi_rel + tri.course_offset,
+                        air_heading: chi_rel + tri.heading_offset,
+                        horizontal_airspeed: v,
+                        ..Kinematics::default()
+                    };
+                    let at = |phi: f64| orbit_commands(&p, phi, p.rho, &kin, 12.5, vt, &wind).commands;
+                    let (c, plus, minus) = (at(phi), at(phi + h), at(phi - h));
+                    let phi_rate = lambda * tri.s / p.rho;
+                    let course_rate = (plus.course - minus.course) / (2.0 * h) * phi_rate;
+                    let heading_rate = (plus.heading - minus.heading) / (2.0 * h) * phi_rate;
+                    assert!(
+                        (c.course_rate - course_rate).abs() < 1e-8,
+                        "course rate {} vs {course_rate}",
+                        c.course_rate
+                    );
+                    assert!(
+                        (c.heading_rate - heading_rate).abs() < 1e-8,
+                        "heading rate {} vs {heading_rate}",
+                        c.heading_rate
+                    );
+                    assert_eq!(c.heading_per_airspeed, tri.heading_per_airspeed);
+                    assert_eq!((c.airspeed, c.altitude), (12.5, p.altitude_cmd));
+                    // The commands themselves: the triangle's directions about chi_rel.
+                    assert!(wrap(c.course - chi_rel - tri.course_offset).abs() < 1e-12);
+                    assert!(wrap(c.heading - chi_rel - tri.heading_offset).abs() < 1e-12);
+                }
+            }
+        }
+    }
 }
