@@ -107,6 +107,24 @@ fn relinking_waits_for_the_detection_delay() {
     assert_eq!(f.neighbours, neighbours(Topology::Chain, &[true, true, false, true]));
 }
 
+/// Event times within `TIME_EPS` (relative) of the current time are that time: a detection delay
+/// of 1e-10 s, far below TIME_EPS times the loss time (3e-7 s at 300 s), re-links at the loss
+/// itself, as a delay of 0 does, and the integrator takes no 1e-10 s step to reach it: the run is
+/// bit for bit the run with no delay; only the Relinked event carries its due time.
+#[test]
+fn a_detection_within_the_time_tolerance_is_at_the_loss() {
+    let p = FormationParams { lost_uav: 3, loss_time: 300.0, ..kinematic(4) };
+    let mut tiny = start(FormationParams { detection_delay: 1e-10, ..p.clone() });
+    let mut zero = start(FormationParams { detection_delay: 0.0, ..p });
+    let events = advance_to(&mut tiny, 310.0, 0.5, &[]);
+    advance_to(&mut zero, 310.0, 0.5, &[]);
+    assert_eq!(
+        events,
+        vec![FormationEvent::Lost { uav: 2, time: 300.0 }, FormationEvent::Relinked { uav: 2, time: 300.0 + 1e-10 }]
+    );
+    assert_eq!(tiny.state(), zero.state());
+}
+
 /// lost_uav = 0 means no loss: loss_time then has no effect at all, not even on the integration
 /// grid. A loss time of 0.005 s (off the 0.01 s grid, inside the first step) gives bit for bit the
 /// run of a loss time that is never reached; had the integrator stopped there, the first step
