@@ -142,7 +142,7 @@ mod tests {
     /// (target velocity, wind, airspeed).
     type Case = ((f64, f64), (f64, f64), f64);
 
-    /// A few target velocities, winds and airspeeds, feasible ones and one beyond the limit.
+    /// A few target velocities, winds and airspeeds, feasible ones and two beyond the limit.
     fn cases() -> Vec<Case> {
         vec![
             ((0.0, 0.0), (0.0, 0.0), 12.0),
@@ -152,6 +152,7 @@ mod tests {
             ((-5.0, 1.0), (3.0, 3.0), 10.0),
             ((0.0, 0.0), (-11.0, 0.0), 11.5),
             ((20.0, 0.0), (0.0, 0.0), 12.0), // beyond the limit: saturated
+            ((12.0, 9.0), (-2.0, 1.5), 12.0), // saturated, with both components of v_t and wind
         ]
     }
 
