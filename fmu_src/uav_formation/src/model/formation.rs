@@ -451,3 +451,7 @@ fn initial_copies(p: &FormationParams) -> Vec<DesiredCopies> {
         })
         .collect()
 }
+
+#[cfg(test)]
+#[path = "formation_tests.rs"]
+mod tests;

@@ -142,7 +142,7 @@ mod tests {
     /// (target velocity, wind, airspeed).
     type Case = ((f64, f64), (f64, f64), f64);
 
-    /// A few target velocities, winds and airspeeds, feasible ones and one beyond the limit.
+    /// A few target velocities, winds and airspeeds, feasible ones and two beyond the limit.
     fn cases() -> Vec<Case> {
         vec![
             ((0.0, 0.0), (0.0, 0.0), 12.0),
@@ -152,6 +152,7 @@ mod tests {
             ((-5.0, 1.0), (3.0, 3.0), 10.0),
             ((0.0, 0.0), (-11.0, 0.0), 11.5),
             ((20.0, 0.0), (0.0, 0.0), 12.0), // beyond the limit: saturated
+            ((12.0, 9.0), (-2.0, 1.5), 12.0), // saturated, with both components of v_t and wind
         ]
     }
 
@@ -236,6 +237,119 @@ mod tests {
             assert_eq!((t.s, t.course_gain, t.heading_gain, t.heading_per_airspeed), (12.3, 1.0, 1.0, 0.0));
             assert_eq!((t.course_offset, t.heading_offset), (0.0, 0.0));
             assert!(!t.saturated);
+        }
+    }
+
+    /// The limit is exclusive: |a| exactly ORBITABLE_FRACTION V is still orbitable ("exceeded",
+    /// `saturated`), nothing is scaled, and the heading keeps its airspeed sensitivity. With the
+    /// wind zero and v_t = (limit, 0), |a| = hypot(limit, 0) = limit exactly (hypot is exact for a
+    /// zero component), so the comparison sees the boundary itself. On the side where u is along
+    /// a (chi_rel = 0) b = |a|, b' = 0 and R = V exactly: s = V - |a| = (1 - fraction) V, the
+    /// slowest relative speed of the orbit, one rounding of a difference of numbers below V.
+    #[test]
+    fn exactly_at_the_limit_the_target_is_orbitable() {
+        for v in [10.0, 12.0, 13.7] {
+            let limit = ORBITABLE_FRACTION * v;
+            for vt in [(limit, 0.0), (0.0, -limit)] {
+                let chi = vt.1.atan2(vt.0);
+                let t = WindTriangle::solve(chi, vt, (0.0, 0.0), v);
+                assert!(!t.saturated, "|a| = {limit} = fraction V is not beyond the limit");
+                // 1e-12: the differences of numbers below 14 above, plus sin/cos of chi.
+                assert!((t.s - (v - limit)).abs() < 1e-12, "s {} vs V - |a| {}", t.s, v - limit);
+                // Unsaturated: d psi_c / dV = -b' / (R V), and b' = 0 along a; across a
+                // (chi_rel = chi + pi/2) b' = -|a| and R = sqrt(V^2 - |a|^2): |a| / (R V) > 0.
+                let across = WindTriangle::solve(chi + FRAC_PI_2, vt, (0.0, 0.0), v);
+                // R^2 = V^2 - |a|^2 = 0.0199 V^2 cancels 6 bits: a relative 1e-12 covers it.
+                let expected = limit / (((v - limit) * (v + limit)).sqrt() * v);
+                assert!(!across.saturated);
+                assert!((across.heading_per_airspeed - expected).abs() < 1e-12 * expected, "{across:?}");
+            }
+        }
+    }
+
+    /// No horizontal airspeed (V = 0, e.g. a 6-DOF aircraft in a vertical dive): the triangle
+    /// degenerates to s = R = 0 and the guards keep every output finite and exact: the heading gain
+    /// s / R is taken as 1 (its value for b' = 0, where s / R = 1 - b / R is undefined only because
+    /// R = 0), no airspeed sensitivity, no course rate. Both branches: a target moving against the
+    /// wind (|a| > 0 = fraction V: saturated, a scaled to 0) and a target drifting with the wind
+    /// (a = 0: |a| = 0 is not above the limit 0).
+    #[test]
+    fn zero_airspeed_gives_finite_commands() {
+        for (vt, w, saturated) in [((2.0, -1.0), (0.0, 3.0), true), ((1.5, -2.0), (1.5, -2.0), false)] {
+            for k in 0..8 {
+                let chi = f64::from(k) * TAU / 8.0 - 3.0;
+                let t = WindTriangle::solve(chi, vt, w, 0.0);
+                assert_eq!(t.saturated, saturated);
+                assert_eq!((t.s, t.heading_gain, t.heading_per_airspeed, t.course_gain), (0.0, 1.0, 0.0, 0.0), "{t:?}");
+                assert!(t.course_offset.is_finite() && t.heading_offset.is_finite(), "{t:?}");
+            }
+        }
+    }
+
+    /// Zero ground velocity: a headwind of exactly the airspeed (wind (-V, 0), the aircraft heading
+    /// north) holds the aircraft still over the ground while a target moving south at V/2 recedes
+    /// at s = V/2 along u = north. Exactly: a = v_t - wind = (V/2, 0), at chi_rel = 0 b = V/2,
+    /// b' = 0, R = V, s = V/2, and the ground velocity v + s u = (-V/2 + V/2, 0) = 0 with no
+    /// rounding (halves and sums of small integers). The course of a zero ground velocity is
+    /// undefined; its rate is taken as 0 (no feed-forward) rather than 0/0.
+    #[test]
+    fn zero_ground_velocity_has_no_course_rate() {
+        for v in [10.0, 12.0] {
+            let t = WindTriangle::solve(0.0, (-0.5 * v, 0.0), (-v, 0.0), v);
+            assert!(!t.saturated);
+            assert_eq!((t.s, t.heading_offset, t.heading_gain), (0.5 * v, 0.0, 0.5));
+            assert_eq!(t.course_gain, 0.0, "{t:?}");
+            assert!(t.course_offset.is_finite());
+        }
+    }
+
+    /// On the desired orbit (distance rho) the field's direction chi_rel = phi + lambda pi/2 is
+    /// tangent, so the aircraft moves around the target at phi' = lambda s / rho, and the
+    /// commanded course and heading, functions of phi alone there, change at
+    /// d chi_c / dt = (d chi_c / d phi) lambda s / rho, and likewise psi_c: the rate feed-forwards.
+    /// d/dphi by central differences with step 1e-5 rad (truncation ~1e-10, rounding ~1e-11
+    /// relative, times s / rho < 0.2 1/s): 1e-8 rad/s, far below the 0.01-0.1 rad/s by which the
+    /// rates move with the triangle's gains in these winds. Both orbit directions.
+    #[test]
+    fn the_rate_feed_forwards_are_the_time_derivatives_along_the_orbit() {
+        let h = 1e-5;
+        for lambda in [1, -1] {
+            let p = FormationParams { orbit_direction: lambda, ..FormationParams::defaults(4) };
+            let lambda = p.lambda();
+            for (vt, w, v) in cases() {
+                let wind = Wind { north: w.0, east: w.1, down: 0.0 };
+                for k in 0..36 {
+                    let phi = f64::from(k) * TAU / 36.0 - 3.0;
+                    let chi_rel = phi + lambda * FRAC_PI_2;
+                    let tri = WindTriangle::solve(chi_rel, vt, w, v);
+                    let kin = Kinematics {
+                        course: chi_rel + tri.course_offset,
+                        air_heading: chi_rel + tri.heading_offset,
+                        horizontal_airspeed: v,
+                        ..Kinematics::default()
+                    };
+                    let at = |phi: f64| orbit_commands(&p, phi, p.rho, &kin, 12.5, vt, &wind).commands;
+                    let (c, plus, minus) = (at(phi), at(phi + h), at(phi - h));
+                    let phi_rate = lambda * tri.s / p.rho;
+                    let course_rate = (plus.course - minus.course) / (2.0 * h) * phi_rate;
+                    let heading_rate = (plus.heading - minus.heading) / (2.0 * h) * phi_rate;
+                    assert!(
+                        (c.course_rate - course_rate).abs() < 1e-8,
+                        "course rate {} vs {course_rate}",
+                        c.course_rate
+                    );
+                    assert!(
+                        (c.heading_rate - heading_rate).abs() < 1e-8,
+                        "heading rate {} vs {heading_rate}",
+                        c.heading_rate
+                    );
+                    assert_eq!(c.heading_per_airspeed, tri.heading_per_airspeed);
+                    assert_eq!((c.airspeed, c.altitude), (12.5, p.altitude_cmd));
+                    // The commands themselves: the triangle's directions about chi_rel.
+                    assert!(wrap(c.course - chi_rel - tri.course_offset).abs() < 1e-12);
+                    assert!(wrap(c.heading - chi_rel - tri.heading_offset).abs() < 1e-12);
+                }
+            }
         }
     }
 }
