@@ -44,7 +44,8 @@ impl<M: Model> Clone for Snapshot<M> {
 
 /// Leading bytes of a serialized state, then the format version.
 const MAGIC: [u8; 4] = *b"FMXS";
-const FORMAT_VERSION: u16 = 2;
+/// Version 3: Model Exchange (new instance states, the interface's runs).
+const FORMAT_VERSION: u16 = 3;
 
 #[derive(Serialize, Deserialize)]
 #[serde(bound = "")]
@@ -70,14 +71,18 @@ impl<M: Model> Snapshot<M> {
                 M::INFO.name
             )));
         }
-        let s: Serialized<M> = postcard::from_bytes(bytes)
+        // The header first, so that a state of another format version is named as such, not
+        // reported as corrupt.
+        let (header, _) = postcard::take_from_bytes::<([u8; 4], u16)>(bytes)
             .map_err(|e| FmiError::refused(format!("serializedState is corrupt or truncated: {e}")))?;
-        if s.version != FORMAT_VERSION {
+        if header.1 != FORMAT_VERSION {
             return Err(FmiError::refused(format!(
                 "serializedState has format version {}, this FMU reads version {FORMAT_VERSION}",
-                s.version
+                header.1
             )));
         }
+        let s: Serialized<M> = postcard::from_bytes(bytes)
+            .map_err(|e| FmiError::refused(format!("serializedState is corrupt or truncated: {e}")))?;
         if s.guid != guid {
             return Err(FmiError::refused(format!(
                 "serializedState was written by an FMU with GUID {} (this one is {guid}): different interface",

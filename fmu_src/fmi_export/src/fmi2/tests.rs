@@ -526,10 +526,19 @@ fn inputs_set_after_initialization_act_at_the_next_step() {
 #[test]
 fn a_too_short_or_foreign_buffer_is_not_a_state() {
     let f = Fmu::new("short");
-    for bytes in [&b""[..], b"FMX", b"FMXS\x02", b"FMXT\x02\x00garbage"] {
+    for bytes in [&b""[..], b"FMX", b"FMXS", b"FMXT\x03\x00garbage"] {
         assert_eq!(f.deserialize(bytes).0, ERROR, "{bytes:?}");
         assert!(f.last().contains("not a Decay FMU state") || f.last().contains("corrupt"), "{}", f.last());
     }
+    // A state of another format version (byte 4, after the magic, is the version's varint) is
+    // named as such, whatever follows.
+    f.init(0.0);
+    let mut bytes = f.serialize();
+    assert_eq!(bytes[4], 3, "this layer writes format version 3");
+    bytes[4] = 2;
+    bytes.truncate(8);
+    assert_eq!(f.deserialize(&bytes).0, ERROR);
+    assert!(f.last().contains("format version 2, this FMU reads version 3"), "{}", f.last());
 }
 
 #[test]
