@@ -151,7 +151,7 @@ mod tests {
             ((2.0, -4.0), (-1.5, 2.5), 13.0),
             ((-5.0, 1.0), (3.0, 3.0), 10.0),
             ((0.0, 0.0), (-11.0, 0.0), 11.5),
-            ((20.0, 0.0), (0.0, 0.0), 12.0), // beyond the limit: saturated
+            ((20.0, 0.0), (0.0, 0.0), 12.0),  // beyond the limit: saturated
             ((12.0, 9.0), (-2.0, 1.5), 12.0), // saturated, with both components of v_t and wind
         ]
     }
