@@ -529,8 +529,10 @@ impl<M: Model> Instance<M> {
     /// GetContinuousStates.
     pub fn get_continuous_states(&mut self, out: &mut [f64]) -> FmiResult {
         self.check_count(out.len(), "nx")?;
-        let vrs = self.state_vrs.clone();
-        self.get(&vrs, out)
+        let vrs = std::mem::take(&mut self.state_vrs); // no copy on the integrator's path
+        let result = self.get(&vrs, out);
+        self.state_vrs = vrs;
+        result
     }
 
     /// GetDerivatives (FMI 2.0) / GetContinuousStateDerivatives (FMI 3.0).
@@ -566,18 +568,19 @@ impl<M: Model> Instance<M> {
         if out.len() != ni {
             return Err(FmiError::refused(format!("ni = {}, but this FMU has {ni} event indicators", out.len())));
         }
-        let vrs = self.indicator_vrs.clone();
-        self.get(&vrs, out)
+        let vrs = std::mem::take(&mut self.indicator_vrs); // no copy on the integrator's path
+        let result = self.get(&vrs, out);
+        self.indicator_vrs = vrs;
+        result
     }
 
     /// NewDiscreteStates / UpdateDiscreteStates: the event at the current time.
     pub fn update_discrete_states(&mut self) -> FmiResult<EventInfo> {
-        let settings = self.settings.clone();
+        self.evaluate();
         let start = self.clock.start;
-        let logger = self.logger.clone();
-        let mut log = ModelLog { logger: &logger, warned: false };
-        let run = self.running_run()?;
-        let next = run.event_update(&settings, &mut log).map_err(|e| FmiError::failed(e.to_string()))?;
+        let mut log = ModelLog { logger: &self.logger, warned: false };
+        let run = self.run.as_mut().ok_or_else(|| FmiError::failed("internal: no run after initialization"))?;
+        let next = run.event_update(&self.settings, &mut log).map_err(|e| FmiError::failed(e.to_string()))?;
         self.warned |= log.warned;
         self.dirty = true;
         Ok(EventInfo { next_event_time: next.map(|elapsed| start + elapsed) })
@@ -596,10 +599,10 @@ impl<M: Model> Instance<M> {
     /// CompletedIntegratorStep: the model checks its warnings; no event is ever requested here
     /// (time events come with `nextEventTime`, state events with the event indicators).
     pub fn completed_integrator_step(&mut self) -> FmiResult {
-        let settings = self.settings.clone();
-        let logger = self.logger.clone();
-        let mut log = ModelLog { logger: &logger, warned: false };
-        self.running_run()?.completed_integrator_step(&settings, &mut log);
+        self.evaluate();
+        let mut log = ModelLog { logger: &self.logger, warned: false };
+        let run = self.run.as_mut().ok_or_else(|| FmiError::failed("internal: no run after initialization"))?;
+        run.completed_integrator_step(&self.settings, &mut log);
         self.warned |= log.warned;
         Ok(())
     }

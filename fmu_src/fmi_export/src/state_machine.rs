@@ -114,9 +114,6 @@ impl Allowed {
     pub const fn model_exchange(states: StateSet) -> Self {
         Allowed { co_simulation: StateSet::EMPTY, model_exchange: states }
     }
-    /// Never allowed: functions of features the layer does not implement (clocks, scheduled
-    /// execution, configuration mode), which refuse with a message that names the feature.
-    pub const NEVER: Allowed = Allowed::both(StateSet::EMPTY);
 
     pub const fn states(self, interface: Interface) -> StateSet {
         match interface {

@@ -34,18 +34,6 @@ impl Status {
             Status::Fatal => fmi3::fmi3Status_fmi3Fatal,
         }
     }
-
-    /// The status's name in FMI version `fmi` (for log messages).
-    pub fn name(self, fmi: Fmi) -> String {
-        let base = match self {
-            Status::Ok => "OK",
-            Status::Warning => "Warning",
-            Status::Discard => "Discard",
-            Status::Error => "Error",
-            Status::Fatal => "Fatal",
-        };
-        format!("{}{base}", fmi.prefix())
-    }
 }
 
 /// The FMI version of an instance's C surface.
