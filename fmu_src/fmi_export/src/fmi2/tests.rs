@@ -31,7 +31,8 @@ impl log::Log for Capture {
         if let Ok(mut v) = LOG.lock() {
             v.push((r.target().to_string(), r.level(), r.args().to_string()));
         }
-        let target = REENTER.lock().ok().and_then(|mut t| t.take());
+        // Only the re-entrancy test's own messages call back (tests log concurrently).
+        let target = if r.target() == "reentrant" { REENTER.lock().ok().and_then(|mut t| t.take()) } else { None };
         if let Some(c) = target {
             let mut x = 0.0;
             let status = unsafe { fmi2GetReal(std::ptr::without_provenance_mut(c), &5, 1, &mut x) };
