@@ -5,7 +5,7 @@ use super::aircraft::{Aircraft, GustNoise, Kinematics};
 use super::environment::Environment;
 use super::error::FormationError;
 use super::guidance::{OrbitCommand, orbit_commands};
-use super::integrator::{StateVector, rk4_step_at};
+use super::integrator::{StateVector, rk4_step_in_place};
 use super::outputs::{FormationOutputs, UavOutputs};
 use super::params::{AdaptationMode, FormationParams, Topology};
 use super::phase::{Coordination, DesiredCopies, adaptation_rate, coordinate, orbit_angle};
@@ -16,7 +16,9 @@ use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
 mod exchange;
+mod workspace;
 pub use exchange::STATES_PER_UAV;
+use workspace::{Geometry, Workspace};
 
 impl StateVector for DesiredCopies {
     fn add_scaled(&self, h: f64, r: &Self) -> Self {
@@ -89,6 +91,9 @@ pub struct Formation<A: Aircraft> {
     /// events (`exchange.rs`).
     #[serde(default)]
     branches: Option<Vec<(f64, f64)>>,
+    /// Scratch buffers of the RK4 stages (no state: `workspace.rs`).
+    #[serde(skip)]
+    workspace: Workspace<A::State>,
 }
 
 /// Something that happened in a step, for the FMU's `logEvents` category; times are model
@@ -131,6 +136,7 @@ impl<A: Aircraft> Formation<A> {
             outputs: FormationOutputs::default(),
             gust_rng,
             branches: None,
+            workspace: Workspace::default(),
         };
         f.fire_due_events(&mut Vec::new());
         f.update_outputs();
@@ -237,6 +243,8 @@ impl<A: Aircraft> Formation<A> {
         self.step_start = self.time;
         let mut events = Vec::new();
         let h = self.params.step_size;
+        // Taken out for the loop, so that the right-hand side can borrow the formation.
+        let mut ws = std::mem::take(&mut self.workspace);
         while self.time < t_end {
             let stop = self.next_event_time().map_or(t_end, |te| te.min(t_end));
             let mut dt = (stop - self.time).min(h);
@@ -245,13 +253,18 @@ impl<A: Aircraft> Formation<A> {
                 dt = stop - self.time;
             }
             if dt > 0.0 {
-                let noise = self.draw_gust_noise(dt);
-                let state = rk4_step_at(self.time, &self.state, dt, |t, x| self.derivative(t, x, &noise));
+                self.draw_gust_noise(dt, &mut ws.noise);
+                let mut state = std::mem::take(&mut self.state);
+                let Workspace { rk4, geometry, noise } = &mut ws;
+                rk4_step_in_place(self.time, &mut state, dt, rk4, |t, x, rate| {
+                    self.derivative_into(t, x, noise, geometry, rate)
+                });
                 self.state = state;
             }
             self.time = if self.time + dt >= stop { stop } else { self.time + dt };
             self.fire_due_events(&mut events);
         }
+        self.workspace = ws;
         self.update_outputs();
         events
     }
@@ -259,15 +272,16 @@ impl<A: Aircraft> Formation<A> {
     /// One standard normal sample per gust filter (u, v, w) per UAV, lost ones included (so each
     /// UAV's samples do not depend on who is alive), scaled by 1/sqrt(dt): band-limited white
     /// noise of unit intensity, held over the RK4 step of length `dt`. Empty, without touching
-    /// the generator, when the aircraft takes no noise.
-    fn draw_gust_noise(&mut self, dt: f64) -> Vec<GustNoise> {
+    /// the generator, when the aircraft takes no noise. Written into `noise`.
+    fn draw_gust_noise(&mut self, dt: f64, noise: &mut Vec<GustNoise>) {
+        noise.clear();
         if !self.aircraft.uses_gust_noise() {
-            return Vec::new();
+            return;
         }
         let scale = 1.0 / dt.sqrt();
         let rng = &mut self.gust_rng;
         let mut draw = || scale * Distribution::<f64>::sample(&StandardNormal, rng);
-        (0..self.state.aircraft.len()).map(|_| GustNoise { u: draw(), v: draw(), w: draw() }).collect()
+        noise.extend((0..self.state.aircraft.len()).map(|_| GustNoise { u: draw(), v: draw(), w: draw() }));
     }
 
     /// The scheduled loss in elapsed time (`loss_time` is model time).
@@ -328,13 +342,15 @@ impl<A: Aircraft> Formation<A> {
     }
 
     /// Orbit angle and distance of every aircraft (lost ones frozen where they were lost) at time
-    /// `t`, around the target extrapolated from the step's start to `t`.
-    fn orbit_angles(&self, t: f64, x: &FormationState<A::State>) -> (Vec<Kinematics>, Vec<(f64, f64)>) {
+    /// `t`, around the target extrapolated from the step's start to `t`, written into `geometry`.
+    fn orbit_angles(&self, t: f64, x: &FormationState<A::State>, geometry: &mut Geometry) {
         let wind = &self.environment.wind;
-        let kin: Vec<Kinematics> = x.aircraft.iter().map(|s| self.aircraft.kinematics(s, wind)).collect();
+        let Geometry { kinematics, angles } = geometry;
+        kinematics.clear();
+        kinematics.extend(x.aircraft.iter().map(|s| self.aircraft.kinematics(s, wind)));
         let target = self.environment.target_at(t - self.step_start);
-        let angles = kin.iter().map(|k| orbit_angle(k.north, k.east, target)).collect();
-        (kin, angles)
+        angles.clear();
+        angles.extend(kinematics.iter().map(|k| orbit_angle(k.north, k.east, target)));
     }
 
     fn coordination(&self, i: usize, angles: &[(f64, f64)], copies: &DesiredCopies) -> Coordination {
@@ -354,12 +370,30 @@ impl<A: Aircraft> Formation<A> {
 
     /// Right-hand side of the whole formation at time `t` under the step's gust noise (`noise[i]`
     /// for UAV i; empty = none); lost UAVs (gust filters included) and their copies are frozen.
+    /// Allocates its result and buffers (Model Exchange's evaluations; RK4 uses `derivative_into`).
     fn derivative(&self, t: f64, x: &FormationState<A::State>, noise: &[GustNoise]) -> FormationState<A::State> {
-        let (kin, angles) = self.orbit_angles(t, x);
+        let mut rate = FormationState::default();
+        self.derivative_into(t, x, noise, &mut Geometry::default(), &mut rate);
+        rate
+    }
+
+    /// [`Self::derivative`] written into `rate`, with the stage's geometry in `geometry`: no
+    /// allocation once both have the formation's size.
+    fn derivative_into(
+        &self,
+        t: f64,
+        x: &FormationState<A::State>,
+        noise: &[GustNoise],
+        geometry: &mut Geometry,
+        rate: &mut FormationState<A::State>,
+    ) {
+        self.orbit_angles(t, x, geometry);
+        let Geometry { kinematics: kin, angles } = geometry;
         let adapt = self.adaptation_on();
         let wind = &self.environment.wind;
-        let mut aircraft = Vec::with_capacity(x.aircraft.len());
-        let mut copies = Vec::with_capacity(x.copies.len());
+        let FormationState { aircraft, copies } = rate;
+        aircraft.clear();
+        copies.clear();
         for (i, (s, d)) in x.aircraft.iter().zip(&x.copies).enumerate() {
             let frozen = DesiredCopies { next: 0.0, prev: 0.0 };
             if !self.status[i].alive {
@@ -367,7 +401,7 @@ impl<A: Aircraft> Formation<A> {
                 copies.push(frozen);
                 continue;
             }
-            let c = self.coordination(i, &angles, d);
+            let c = self.coordination(i, angles, d);
             let n = noise.get(i).unwrap_or(&GustNoise::ZERO);
             let cmd = self.commands(&kin[i], angles[i], &c).commands;
             aircraft.push(self.aircraft.derivative(s, &cmd, wind, n));
@@ -380,13 +414,14 @@ impl<A: Aircraft> Formation<A> {
                 frozen
             });
         }
-        FormationState { aircraft, copies }
     }
 
     /// The outputs at the current time, and the unorbitable flags (checked at every
     /// communication point, loss instants and re-tunings included).
     fn update_outputs(&mut self) {
-        let (kin, angles) = self.orbit_angles(self.time, &self.state);
+        let mut geometry = std::mem::take(&mut self.workspace.geometry);
+        self.orbit_angles(self.time, &self.state, &mut geometry);
+        let Geometry { kinematics: kin, angles } = &geometry;
         let wind = self.environment.wind;
         let mut objective = 0.0;
         for i in 0..self.status.len() {
@@ -395,7 +430,7 @@ impl<A: Aircraft> Formation<A> {
                 continue;
             }
             let d = self.state.copies[i];
-            let c = self.coordination(i, &angles, &d);
+            let c = self.coordination(i, angles, &d);
             let OrbitCommand { commands: cmd, unorbitable } = self.commands(&kin[i], angles[i], &c);
             if unorbitable && self.unorbitable[i].is_none() {
                 self.unorbitable[i] = Some(self.time);
@@ -416,14 +451,14 @@ impl<A: Aircraft> Formation<A> {
                 alive: true,
             };
         }
-        let alive: Vec<&UavOutputs> = self.outputs.uavs.iter().filter(|u| u.alive).collect();
-        self.outputs.alive_count = alive.len() as i32;
-        self.outputs.formation_speed = if alive.is_empty() {
-            0.0
-        } else {
-            alive.iter().map(|u| u.aircraft.motion.airspeed).sum::<f64>() / alive.len() as f64
-        };
+        let alive = || self.outputs.uavs.iter().filter(|u| u.alive);
+        let count = alive().count();
+        let formation_speed =
+            if count == 0 { 0.0 } else { alive().map(|u| u.aircraft.motion.airspeed).sum::<f64>() / count as f64 };
+        self.outputs.alive_count = count as i32;
+        self.outputs.formation_speed = formation_speed;
         self.outputs.objective = objective;
+        self.workspace.geometry = geometry;
     }
 
     fn outputs_slot(&mut self, i: usize) -> &mut UavOutputs {

@@ -37,6 +37,61 @@ pub fn rk4_step_at<S: StateVector>(t: f64, x: &S, h: f64, mut f: impl FnMut(f64,
     x.add_scaled(h / 6.0, &k1).add_scaled(h / 3.0, &k2).add_scaled(h / 3.0, &k3).add_scaled(h / 6.0, &k4)
 }
 
+/// A state that RK4 can update in place, in buffers allocated once (the formation's: a vector
+/// per UAV). The same arithmetic as [`StateVector::add_scaled`], element by element, so an
+/// in-place step gives the same bits as [`rk4_step_at`].
+pub trait StateBuffer {
+    /// `self = x + h * rate`, reusing `self`'s storage.
+    fn set_scaled(&mut self, x: &Self, h: f64, rate: &Self);
+    /// `self = self + h * rate`.
+    fn add_scaled_assign(&mut self, h: f64, rate: &Self);
+}
+
+impl<T: StateVector> StateBuffer for Vec<T> {
+    fn set_scaled(&mut self, x: &Self, h: f64, rate: &Self) {
+        debug_assert_eq!(x.len(), rate.len());
+        self.clear();
+        self.extend(x.iter().zip(rate).map(|(x, r)| x.add_scaled(h, r)));
+    }
+    fn add_scaled_assign(&mut self, h: f64, rate: &Self) {
+        debug_assert_eq!(self.len(), rate.len());
+        for (x, r) in self.iter_mut().zip(rate) {
+            *x = x.add_scaled(h, r);
+        }
+    }
+}
+
+/// The stage rates k1..k4 and the stage state of an in-place RK4 step.
+#[derive(Clone, Debug, Default)]
+pub struct Rk4Buffers<S> {
+    pub rates: [S; 4],
+    pub stage: S,
+}
+
+/// [`rk4_step_at`] in place: `x` becomes the step's end, the right-hand side `f(t, x, rate)`
+/// writes into `rate`, and nothing is allocated once the buffers have the state's size. The
+/// operations and their order are those of `rk4_step_at`, so the result is the same bits.
+pub fn rk4_step_in_place<S: StateBuffer>(
+    t: f64,
+    x: &mut S,
+    h: f64,
+    buffers: &mut Rk4Buffers<S>,
+    mut f: impl FnMut(f64, &S, &mut S),
+) {
+    let Rk4Buffers { rates: [k1, k2, k3, k4], stage } = buffers;
+    f(t, x, k1);
+    stage.set_scaled(x, 0.5 * h, k1);
+    f(t + 0.5 * h, stage, k2);
+    stage.set_scaled(x, 0.5 * h, k2);
+    f(t + 0.5 * h, stage, k3);
+    stage.set_scaled(x, h, k3);
+    f(t + h, stage, k4);
+    x.add_scaled_assign(h / 6.0, k1);
+    x.add_scaled_assign(h / 3.0, k2);
+    x.add_scaled_assign(h / 3.0, k3);
+    x.add_scaled_assign(h / 6.0, k4);
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -55,5 +110,27 @@ mod tests {
         let (e1, e2) = (err(10), err(20));
         let order = (e1 / e2).log2();
         assert!((order - 4.0).abs() < 0.1, "observed order {order}");
+    }
+
+    /// The in-place step is the allocating step, bit for bit: the same operations in the same
+    /// order, on a time-dependent right-hand side with components of different scales.
+    #[test]
+    fn in_place_step_is_the_same_bits() {
+        let f = |t: f64, x: &f64| -0.7 * x + (3.0 * t).sin() * 1e3 + x * x * 1e-4;
+        let mut xs: Vec<f64> = vec![1.0, -2.5e3, 7.25e-3, 0.0];
+        let mut buffers = Rk4Buffers::default();
+        let mut t = 0.125;
+        for _ in 0..50 {
+            let expected: Vec<f64> = rk4_step_at(t, &xs, 0.01, |t, x: &Vec<f64>| x.iter().map(|x| f(t, x)).collect());
+            rk4_step_in_place(t, &mut xs, 0.01, &mut buffers, |t, x: &Vec<f64>, rate: &mut Vec<f64>| {
+                rate.clear();
+                rate.extend(x.iter().map(|x| f(t, x)));
+            });
+            assert_eq!(
+                xs.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+                expected.iter().map(|x| x.to_bits()).collect::<Vec<_>>()
+            );
+            t += 0.01;
+        }
     }
 }

@@ -1,0 +1,67 @@
+//! The formation's scratch buffers: allocated on the first step and reused by every RK4 stage,
+//! so that a step allocates nothing. They carry no state between steps: a clone (an FMU state)
+//! starts with empty buffers, two formations compare equal whatever their buffers hold, and
+//! they are never serialized.
+
+use super::FormationState;
+use crate::model::aircraft::{GustNoise, Kinematics};
+use crate::model::integrator::{Rk4Buffers, StateBuffer};
+
+impl<S> Default for FormationState<S> {
+    fn default() -> Self {
+        FormationState { aircraft: Vec::new(), copies: Vec::new() }
+    }
+}
+
+impl<S: crate::model::integrator::StateVector> StateBuffer for FormationState<S> {
+    fn set_scaled(&mut self, x: &Self, h: f64, rate: &Self) {
+        self.aircraft.set_scaled(&x.aircraft, h, &rate.aircraft);
+        self.copies.set_scaled(&x.copies, h, &rate.copies);
+    }
+    fn add_scaled_assign(&mut self, h: f64, rate: &Self) {
+        self.aircraft.add_scaled_assign(h, &rate.aircraft);
+        self.copies.add_scaled_assign(h, &rate.copies);
+    }
+}
+
+/// Per-stage quantities of every UAV, written by `Formation::orbit_angles`.
+#[derive(Debug, Default)]
+pub(super) struct Geometry {
+    /// What the guidance reads from each aircraft's state.
+    pub(super) kinematics: Vec<Kinematics>,
+    /// Orbit angle and distance of each aircraft around the target.
+    pub(super) angles: Vec<(f64, f64)>,
+}
+
+/// Everything a step of the formation writes besides its state.
+#[derive(Debug)]
+pub(super) struct Workspace<S> {
+    pub(super) rk4: Rk4Buffers<FormationState<S>>,
+    pub(super) geometry: Geometry,
+    /// The step's gust noise, one entry per UAV (empty without gusts).
+    pub(super) noise: Vec<GustNoise>,
+}
+
+impl<S> Default for Workspace<S> {
+    fn default() -> Self {
+        Workspace {
+            rk4: Rk4Buffers { rates: Default::default(), stage: Default::default() },
+            geometry: Geometry::default(),
+            noise: Vec::new(),
+        }
+    }
+}
+
+impl<S> Clone for Workspace<S> {
+    /// Empty: the buffers hold nothing a copy needs.
+    fn clone(&self) -> Self {
+        Workspace::default()
+    }
+}
+
+impl<S> PartialEq for Workspace<S> {
+    /// Always equal: scratch is not part of a formation's value.
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
