@@ -4,7 +4,9 @@ The performance work (docs/performance.md) changes how the model computes, not w
 arithmetic is unchanged the results must be the same bits, where it is reordered within a stated
 bound. This script runs each scenario below through both FMUs with fmpy (the same grid, start
 values and inputs) and prints, per scenario, how many of the recorded outputs differ, the largest
-absolute difference of each kind of output, and whether the runs are bit-identical.
+difference of each kind of output relative to its size (max |a - b| / max(max |a|, 1) over the
+run), and whether
+the runs are bit-identical.
 
     .venv/bin/python benchmarks/compare_builds.py OLD.fmu NEW.fmu [--scenario NAME ...]
 
@@ -52,7 +54,7 @@ def main() -> int:
     ap.add_argument("old")
     ap.add_argument("new")
     ap.add_argument("--scenario", nargs="*", choices=sorted(SCENARIOS), default=sorted(SCENARIOS))
-    ap.add_argument("--bound", type=float, default=0.0, help="largest absolute difference accepted (default 0: bits)")
+    ap.add_argument("--bound", type=float, default=0.0, help="largest relative difference accepted (default 0: bits)")
     args = ap.parse_args()
     worst = 0.0
     for name in args.scenario:
@@ -65,15 +67,17 @@ def main() -> int:
             same = (x.view(np.int64) == y.view(np.int64)) | (np.isnan(x) & np.isnan(y))
             if not same.all():
                 kind = n.split(".", 1)[-1]
-                d = float(np.nanmax(np.abs(x - y)))
+                # Relative to the output's largest magnitude over the run (at least 1): positions
+                # are hundreds of metres and cross zero, where a pointwise ratio means nothing.
+                d = float(np.nanmax(np.abs(x - y)) / max(float(np.nanmax(np.abs(x))), 1.0))
                 diffs[kind] = max(diffs.get(kind, 0.0), d)
         differing = sum(1 for n in names if not np.array_equal(a[n].view(np.int64), b[n].view(np.int64)))
         verdict = "bit-identical" if not diffs else f"{differing} of {len(names)} outputs differ"
         print(f"{name:30s} {len(a)} points x {len(names)} outputs: {verdict}")
         for kind, d in sorted(diffs.items(), key=lambda kv: -kv[1]):
-            print(f"    {kind:28s} max |difference| {d:.3e}")
+            print(f"    {kind:28s} max |difference| / max(max |value|, 1) {d:.3e}")
         worst = max([worst, *diffs.values()])
-    print(f"largest difference over all scenarios: {worst:.3e}")
+    print(f"largest relative difference over all scenarios: {worst:.3e}")
     return 0 if worst <= args.bound and (args.bound > 0 or worst == 0.0) else 1
 
 

@@ -44,8 +44,10 @@ impl<M: Model> Clone for Snapshot<M> {
 
 /// Leading bytes of a serialized state, then the format version.
 const MAGIC: [u8; 4] = *b"FMXS";
-/// Version 3: Model Exchange (new instance states, the interface's runs).
-const FORMAT_VERSION: u16 = 3;
+/// Version 3: Model Exchange (new instance states, the interface's runs). Version 4: the runs of
+/// UavFormation's kinematic aircraft lost a field and gained one (models carry no version of
+/// their own: the layer's number covers every model's run).
+const FORMAT_VERSION: u16 = 4;
 
 #[derive(Serialize, Deserialize)]
 #[serde(bound = "")]

@@ -535,11 +535,11 @@ fn a_too_short_or_foreign_buffer_is_not_a_state() {
     // named as such, whatever follows.
     f.init(0.0);
     let mut bytes = f.serialize();
-    assert_eq!(bytes[4], 3, "this layer writes format version 3");
-    bytes[4] = 2;
+    assert_eq!(bytes[4], 4, "this layer writes format version 4");
+    bytes[4] = 3;
     bytes.truncate(8);
     assert_eq!(f.deserialize(&bytes).0, ERROR);
-    assert!(f.last().contains("format version 2, this FMU reads version 3"), "{}", f.last());
+    assert!(f.last().contains("format version 3, this FMU reads version 4"), "{}", f.last());
 }
 
 #[test]

@@ -2,15 +2,32 @@
 
 use std::f64::consts::{PI, TAU};
 
+/// `a.rem_euclid(2 pi)`, the same bits, without the division of `fmod` for the angles the model
+/// wraps (within one turn of [0, 2 pi)): on [0, 2 pi) it is `a`; on [2 pi, 4 pi) `fmod` is
+/// `a - 2 pi`, which is exact there (Sterbenz: 2 pi / 2 <= a <= 2 (2 pi)); on (-2 pi, 0)
+/// `fmod` is `a` itself and `rem_euclid` adds 2 pi, the one rounding this does too. Elsewhere
+/// (and at -2 pi, where `fmod` gives -0), `rem_euclid`.
+fn rem_turn(a: f64) -> f64 {
+    if (0.0..TAU).contains(&a) {
+        a
+    } else if (TAU..2.0 * TAU).contains(&a) {
+        a - TAU
+    } else if a < 0.0 && a > -TAU {
+        a + TAU
+    } else {
+        a.rem_euclid(TAU)
+    }
+}
+
 /// `wrap(a)`: maps an angle into (-pi, pi].
 pub fn wrap(a: f64) -> f64 {
-    let r = a.rem_euclid(TAU); // [0, 2 pi)
+    let r = rem_turn(a); // [0, 2 pi)
     if r > PI { r - TAU } else { r }
 }
 
 /// `wrap2pi(a)`: maps an angle into [0, 2 pi).
 pub fn wrap2pi(a: f64) -> f64 {
-    let r = a.rem_euclid(TAU);
+    let r = rem_turn(a);
     // rem_euclid can round up to exactly 2 pi for tiny negative inputs.
     if r >= TAU { 0.0 } else { r }
 }
@@ -38,6 +55,31 @@ mod tests {
         assert_eq!(wrap(PI), PI);
         assert_eq!(wrap(-PI), PI);
         assert_eq!(wrap2pi(-1e-18), 0.0);
+    }
+
+    /// The fast path of `rem_turn` is `rem_euclid`, bit for bit: every double in a band around
+    /// each boundary of its cases (0, +-2 pi, 4 pi, stepped by ulps), and a dense sweep of
+    /// (-3 turns, 3 turns), including -0.0 and the extremes.
+    #[test]
+    fn rem_turn_is_rem_euclid() {
+        let check = |a: f64| assert_eq!(rem_turn(a).to_bits(), a.rem_euclid(TAU).to_bits(), "a = {a:e}");
+        for edge in [0.0, TAU, -TAU, 2.0 * TAU, PI, -PI, 1e-300, -1e-300] {
+            let mut up = edge;
+            let mut down = edge;
+            for _ in 0..2000 {
+                check(up);
+                check(down);
+                up = up.next_up();
+                down = down.next_down();
+            }
+        }
+        for k in -600_000..=600_000 {
+            check(f64::from(k) * 3.0 * TAU / 600_000.0 + 1e-7);
+        }
+        for a in [-0.0, f64::MAX, f64::MIN, f64::MIN_POSITIVE, 1e20, -1e20] {
+            check(a);
+        }
+        assert!(rem_turn(f64::NAN).is_nan() && rem_turn(f64::INFINITY).is_nan());
     }
 
     #[test]

@@ -8,7 +8,7 @@ use super::guidance::{OrbitCommand, orbit_commands};
 use super::integrator::{StateVector, rk4_step_in_place};
 use super::outputs::{FormationOutputs, UavOutputs};
 use super::params::{AdaptationMode, FormationParams, Topology};
-use super::phase::{Coordination, DesiredCopies, adaptation_rate, coordinate, orbit_angle};
+use super::phase::{Coordination, DesiredCopies, OrbitPosition, adaptation_rate, coordinate, orbit_position};
 use super::topology::{Neighbours, neighbours};
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
@@ -347,25 +347,25 @@ impl<A: Aircraft> Formation<A> {
         let wind = &self.environment.wind;
         let Geometry { kinematics, angles } = geometry;
         kinematics.clear();
-        kinematics.extend(x.aircraft.iter().map(|s| self.aircraft.kinematics(s, wind)));
+        kinematics.extend(x.aircraft.iter().map(|s| self.aircraft.stage_kinematics(s, wind)));
         let target = self.environment.target_at(t - self.step_start);
         angles.clear();
-        angles.extend(kinematics.iter().map(|k| orbit_angle(k.north, k.east, target)));
+        angles.extend(kinematics.iter().map(|k| orbit_position(k.north, k.east, target)));
     }
 
-    fn coordination(&self, i: usize, angles: &[(f64, f64)], copies: &DesiredCopies) -> Coordination {
+    fn coordination(&self, i: usize, angles: &[OrbitPosition], copies: &DesiredCopies) -> Coordination {
         let nb = self.neighbours[i];
-        let c =
-            coordinate(&self.params, angles[i].0, nb.succ.map(|j| angles[j].0), nb.pred.map(|j| angles[j].0), copies);
+        let phi = |j: usize| angles[j].phi;
+        let c = coordinate(&self.params, phi(i), nb.succ.map(phi), nb.pred.map(phi), copies);
         match self.branches.as_ref().and_then(|b| b.get(i)) {
             None => c,
             Some(&branch) => exchange::on_branch(&self.params, c, branch),
         }
     }
 
-    fn commands(&self, kin: &Kinematics, angle: (f64, f64), c: &Coordination) -> OrbitCommand {
+    fn commands(&self, kin: &Kinematics, orbit: &OrbitPosition, c: &Coordination) -> OrbitCommand {
         let env = &self.environment;
-        orbit_commands(&self.params, angle.0, angle.1, kin, c.speed_cmd, env.target_velocity(), &env.wind)
+        orbit_commands(&self.params, orbit, kin, c.speed_cmd, env.target_velocity(), &env.wind, A::STEERING)
     }
 
     /// Right-hand side of the whole formation at time `t` under the step's gust noise (`noise[i]`
@@ -403,7 +403,7 @@ impl<A: Aircraft> Formation<A> {
             }
             let c = self.coordination(i, angles, d);
             let n = noise.get(i).unwrap_or(&GustNoise::ZERO);
-            let cmd = self.commands(&kin[i], angles[i], &c).commands;
+            let cmd = self.commands(&kin[i], &angles[i], &c).commands;
             aircraft.push(self.aircraft.derivative(s, &cmd, wind, n));
             copies.push(if adapt {
                 DesiredCopies {
@@ -421,7 +421,7 @@ impl<A: Aircraft> Formation<A> {
     fn update_outputs(&mut self) {
         let mut geometry = std::mem::take(&mut self.workspace.geometry);
         self.orbit_angles(self.time, &self.state, &mut geometry);
-        let Geometry { kinematics: kin, angles } = &geometry;
+        let Geometry { kinematics: _, angles } = &geometry;
         let wind = self.environment.wind;
         let mut objective = 0.0;
         for i in 0..self.status.len() {
@@ -431,7 +431,8 @@ impl<A: Aircraft> Formation<A> {
             }
             let d = self.state.copies[i];
             let c = self.coordination(i, angles, &d);
-            let OrbitCommand { commands: cmd, unorbitable } = self.commands(&kin[i], angles[i], &c);
+            let kin = self.aircraft.kinematics(&self.state.aircraft[i], &wind);
+            let OrbitCommand { commands: cmd, unorbitable } = self.commands(&kin, &angles[i], &c);
             if unorbitable && self.unorbitable[i].is_none() {
                 self.unorbitable[i] = Some(self.time);
             }
@@ -439,8 +440,8 @@ impl<A: Aircraft> Formation<A> {
             objective += 0.25 * (en * en + ep * ep);
             *self.outputs_slot(i) = UavOutputs {
                 aircraft: self.aircraft.report(&self.state.aircraft[i], &cmd, &wind),
-                phase: angles[i].0,
-                radius: angles[i].1,
+                phase: angles[i].phi,
+                radius: angles[i].distance,
                 speed_cmd: c.speed_cmd,
                 interaction: c.interaction,
                 shift_next: c.shift_next.unwrap_or(0.0),

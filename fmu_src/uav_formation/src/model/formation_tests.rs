@@ -12,6 +12,7 @@
 use super::*;
 use crate::model::aircraft::kinematic::{KinematicAircraft, KinematicState};
 use crate::model::aircraft::{AircraftReport, Commands, Kinematics, Wind};
+use crate::model::guidance::Steering;
 use crate::model::params::{InitialCondition, UavModelKind};
 use std::cell::Cell;
 
@@ -185,6 +186,7 @@ struct Counting(KinematicAircraft);
 
 impl Aircraft for Counting {
     type State = KinematicState;
+    const STEERING: Steering = KinematicAircraft::STEERING;
     fn initial_state(&self, init: &InitialCondition, airspeed: f64, wind: &Wind) -> KinematicState {
         self.0.initial_state(init, airspeed, wind)
     }
@@ -194,6 +196,9 @@ impl Aircraft for Counting {
     }
     fn kinematics(&self, x: &KinematicState, wind: &Wind) -> Kinematics {
         self.0.kinematics(x, wind)
+    }
+    fn stage_kinematics(&self, x: &KinematicState, wind: &Wind) -> Kinematics {
+        self.0.stage_kinematics(x, wind)
     }
     fn report(&self, x: &KinematicState, cmd: &Commands, wind: &Wind) -> AircraftReport {
         self.0.report(x, cmd, wind)

@@ -6,7 +6,20 @@
 use super::aircraft::{Commands, Kinematics, Wind};
 use super::angles::unwrap_near;
 use super::params::FormationParams;
+use super::phase::OrbitPosition;
 use std::f64::consts::FRAC_PI_2;
+
+/// Which commanded direction an aircraft flies (`Aircraft::STEERING`). The guidance computes
+/// the commands of both for the outputs; in the RK4 stages only the one flown, so that an
+/// aircraft does not pay for the other's transcendental functions.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Steering {
+    /// The air-relative heading psi_c (the kinematic model): `Commands::air_velocity` and the
+    /// heading rates. The course fields are NaN.
+    AirHeading,
+    /// The ground course chi_c (the 6-DOF autopilot): every command.
+    Course,
+}
 
 /// The largest |a| = |v_t - wind| the guidance compensates, as a fraction of the aircraft's
 /// horizontal airspeed V. At |a| >= V the target cannot be orbited (some direction of the orbit
@@ -27,6 +40,9 @@ pub struct WindTriangle {
     pub course_offset: f64,
     /// Air-relative heading minus chi_rel: the direction of a + s u relative to u (rad).
     pub heading_offset: f64,
+    /// The air-relative velocity a + s u (north, east; m/s, magnitude V): the commanded heading
+    /// psi_c as a vector, R u + b' u_perp.
+    pub air_velocity: (f64, f64),
     /// d chi_c / d chi_rel.
     pub course_gain: f64,
     /// d psi_c / d chi_rel = s / R.
@@ -48,6 +64,19 @@ impl WindTriangle {
     /// Computed this way, a = v = 0 gives s = V and offsets of exactly zero: the still-air law.
     pub fn solve(chi_rel: f64, target_velocity: (f64, f64), wind: (f64, f64), airspeed: f64) -> Self {
         let (sin, cos) = chi_rel.sin_cos();
+        Self::solve_along((cos, sin), target_velocity, wind, airspeed, true)
+    }
+
+    /// [`Self::solve`] for the unit vector u = `(cos, sin)` of chi_rel. Without `offsets` the
+    /// two angles (one atan2 each) and the course gain are not computed and left NaN: what an
+    /// aircraft steering by air-relative heading needs is `air_velocity` and the heading's gains.
+    pub fn solve_along(
+        (cos, sin): (f64, f64),
+        target_velocity: (f64, f64),
+        wind: (f64, f64),
+        airspeed: f64,
+        offsets: bool,
+    ) -> Self {
         let raw = (target_velocity.0 - wind.0, target_velocity.1 - wind.1);
         let limit = ORBITABLE_FRACTION * airspeed;
         let norm = raw.0.hypot(raw.1);
@@ -67,6 +96,20 @@ impl WindTriangle {
         let s = r - b;
         let heading_gain = if r > 0.0 { s / r } else { 1.0 };
         let heading_per_airspeed = if saturated || r * airspeed <= 0.0 { 0.0 } else { -b_perp / (r * airspeed) };
+        let air_velocity = (r * cos - b_perp * sin, r * sin + b_perp * cos);
+        if !offsets {
+            let nan = f64::NAN;
+            return WindTriangle {
+                s,
+                course_offset: nan,
+                heading_offset: nan,
+                air_velocity,
+                course_gain: nan,
+                heading_gain,
+                heading_per_airspeed,
+                saturated,
+            };
+        }
         // ds/dchi_rel = -b' s / R.
         let s_prime = -b_perp * heading_gain;
         let (along, across) = (v.0 * cos + v.1 * sin + s, cos * v.1 - sin * v.0);
@@ -80,6 +123,7 @@ impl WindTriangle {
             s,
             course_offset: across.atan2(along),
             heading_offset: b_perp.atan2(r),
+            air_velocity,
             course_gain,
             heading_gain,
             heading_per_airspeed,
@@ -97,33 +141,55 @@ pub struct OrbitCommand {
     pub unorbitable: bool,
 }
 
-/// The vector field in the target's frame: from the orbit angle `phi` and distance `distance`
-/// of the aircraft around the (extrapolated) target,
-/// chi_rel = phi + lambda (pi/2 + atan(k_orbit (d - rho) / rho)) is the desired direction of the
-/// velocity relative to the target; the wind triangle gives the course (unwrapped to within pi
-/// of the current course) and air-relative heading (within pi of the current one), and the
-/// relative speed s, whose curvature feed-forward lambda s / rho, times the triangle's gains, is
-/// the rate feed-forward of each (plus, for the heading, its sensitivity to the airspeed, which an
-/// aircraft that knows its airspeed rate adds). With v_t = 0 and no wind: course = heading =
-/// chi_rel, both rates lambda V / rho and no airspeed sensitivity: the still-air law.
+/// The vector field in the target's frame: from the aircraft's position `orbit` around the
+/// (extrapolated) target, chi_rel = phi + lambda (pi/2 + atan(k_orbit (d - rho) / rho)) is the
+/// desired direction of the velocity relative to the target; the wind triangle gives the course
+/// (unwrapped to within pi of the current course) and the air-relative velocity (the heading),
+/// and the relative speed s, whose curvature feed-forward lambda s / rho, times the triangle's
+/// gains, is the rate feed-forward of each (plus, for the heading, its sensitivity to the
+/// airspeed, which an aircraft that knows its airspeed rate adds). With v_t = 0 and no wind:
+/// course = heading = chi_rel, both rates lambda V / rho and no airspeed sensitivity: the
+/// still-air law.
+///
+/// `steering` selects what is computed (`Steering`): for `AirHeading` the direction u of chi_rel
+/// comes from the radial unit vector by a rotation, without an angle (below), and the course
+/// fields are NaN; for `Course` everything, from the angle chi_rel.
 pub fn orbit_commands(
     p: &FormationParams,
-    phi: f64,
-    distance: f64,
+    orbit: &OrbitPosition,
     kin: &Kinematics,
     speed_cmd: f64,
     target_velocity: (f64, f64),
     wind: &Wind,
+    steering: Steering,
 ) -> OrbitCommand {
     let lambda = p.lambda();
-    let chi_rel = phi + lambda * (FRAC_PI_2 + (p.k_orbit * (distance - p.rho) / p.rho).atan());
-    let tri = WindTriangle::solve(chi_rel, target_velocity, (wind.north, wind.east), kin.horizontal_airspeed);
+    let z = p.k_orbit * (orbit.distance - p.rho) / p.rho;
+    let wind_h = (wind.north, wind.east);
+    let v = kin.horizontal_airspeed;
+    let (tri, course) = match steering {
+        Steering::Course => {
+            let chi_rel = orbit.phi + lambda * (FRAC_PI_2 + z.atan());
+            let tri = WindTriangle::solve(chi_rel, target_velocity, wind_h, v);
+            (tri, unwrap_near(chi_rel + tri.course_offset, kin.course))
+        }
+        Steering::AirHeading => {
+            // u = (cos, sin)(phi + theta), theta = lambda (pi/2 + atan z): with
+            // k = 1 / sqrt(1 + z^2), cos(atan z) = k and sin(atan z) = z k, so cos theta = -z k and
+            // sin theta = lambda k (either lambda), and u is the radial unit vector rotated by theta.
+            let k = 1.0 / (1.0 + z * z).sqrt();
+            let (cos_t, sin_t) = (-z * k, lambda * k);
+            let (rc, rs) = orbit.radial;
+            let u = (rc * cos_t - rs * sin_t, rs * cos_t + rc * sin_t);
+            (WindTriangle::solve_along(u, target_velocity, wind_h, v, false), f64::NAN)
+        }
+    };
     let chi_rel_rate = lambda / p.rho * tri.s;
     OrbitCommand {
         commands: Commands {
             airspeed: speed_cmd,
-            course: unwrap_near(chi_rel + tri.course_offset, kin.course),
-            heading: unwrap_near(chi_rel + tri.heading_offset, kin.air_heading),
+            course,
+            air_velocity: tri.air_velocity,
             altitude: p.altitude_cmd,
             course_rate: chi_rel_rate * tri.course_gain,
             heading_rate: chi_rel_rate * tri.heading_gain,
@@ -313,6 +379,7 @@ mod tests {
     #[test]
     fn the_rate_feed_forwards_are_the_time_derivatives_along_the_orbit() {
         let h = 1e-5;
+        let heading = |c: &Commands| c.air_velocity.1.atan2(c.air_velocity.0);
         for lambda in [1, -1] {
             let p = FormationParams { orbit_direction: lambda, ..FormationParams::defaults(4) };
             let lambda = p.lambda();
@@ -324,15 +391,17 @@ mod tests {
                     let tri = WindTriangle::solve(chi_rel, vt, w, v);
                     let kin = Kinematics {
                         course: chi_rel + tri.course_offset,
-                        air_heading: chi_rel + tri.heading_offset,
                         horizontal_airspeed: v,
                         ..Kinematics::default()
                     };
-                    let at = |phi: f64| orbit_commands(&p, phi, p.rho, &kin, 12.5, vt, &wind).commands;
+                    let at = |phi: f64| {
+                        let orbit = OrbitPosition { phi, distance: p.rho, radial: (phi.cos(), phi.sin()) };
+                        orbit_commands(&p, &orbit, &kin, 12.5, vt, &wind, Steering::Course).commands
+                    };
                     let (c, plus, minus) = (at(phi), at(phi + h), at(phi - h));
                     let phi_rate = lambda * tri.s / p.rho;
                     let course_rate = (plus.course - minus.course) / (2.0 * h) * phi_rate;
-                    let heading_rate = (plus.heading - minus.heading) / (2.0 * h) * phi_rate;
+                    let heading_rate = wrap(heading(&plus) - heading(&minus)) / (2.0 * h) * phi_rate;
                     assert!(
                         (c.course_rate - course_rate).abs() < 1e-8,
                         "course rate {} vs {course_rate}",
@@ -345,9 +414,44 @@ mod tests {
                     );
                     assert_eq!(c.heading_per_airspeed, tri.heading_per_airspeed);
                     assert_eq!((c.airspeed, c.altitude), (12.5, p.altitude_cmd));
-                    // The commands themselves: the triangle's directions about chi_rel.
+                    // The commands themselves: the triangle's directions about chi_rel, and the
+                    // air velocity of magnitude V.
                     assert!(wrap(c.course - chi_rel - tri.course_offset).abs() < 1e-12);
-                    assert!(wrap(c.heading - chi_rel - tri.heading_offset).abs() < 1e-12);
+                    assert!(wrap(heading(&c) - chi_rel - tri.heading_offset).abs() < 1e-12);
+                    assert!((c.air_velocity.0.hypot(c.air_velocity.1) - v).abs() < 1e-12);
+                }
+            }
+        }
+    }
+
+    /// Steering by heading computes the same heading commands from the radial unit vector
+    /// (rotated by lambda (pi/2 + atan z), no angle) as steering by course does from chi_rel,
+    /// on and off the orbit (z from -2.5 to 2.5), both directions, all cases: to rounding (a few
+    /// products and a square root of numbers of size 10: 1e-12), and leaves the course NaN.
+    #[test]
+    fn steering_by_heading_gives_the_heading_commands_of_the_angles() {
+        for lambda in [1, -1] {
+            let p = FormationParams { orbit_direction: lambda, ..FormationParams::defaults(4) };
+            for (vt, w, v) in cases() {
+                let wind = Wind { north: w.0, east: w.1, down: 0.0 };
+                let kin = Kinematics { horizontal_airspeed: v, ..Kinematics::default() };
+                for k in 0..36 {
+                    let phi = f64::from(k) * TAU / 36.0 - 3.0;
+                    for distance in [0.5 * p.rho, p.rho, 1.7 * p.rho, 6.0 * p.rho] {
+                        let orbit = OrbitPosition { phi, distance, radial: (phi.cos(), phi.sin()) };
+                        let full = orbit_commands(&p, &orbit, &kin, 12.5, vt, &wind, Steering::Course);
+                        let lean = orbit_commands(&p, &orbit, &kin, 12.5, vt, &wind, Steering::AirHeading);
+                        let (f, l) = (full.commands, lean.commands);
+                        let close = |a: f64, b: f64| (a - b).abs() < 1e-12 * a.abs().max(1.0);
+                        assert!(close(f.air_velocity.0, l.air_velocity.0) && close(f.air_velocity.1, l.air_velocity.1));
+                        assert!(close(f.heading_rate, l.heading_rate), "{f:?} {l:?}");
+                        assert!(close(f.heading_per_airspeed, l.heading_per_airspeed));
+                        assert_eq!(
+                            (f.airspeed, f.altitude, full.unorbitable),
+                            (l.airspeed, l.altitude, lean.unorbitable)
+                        );
+                        assert!(l.course.is_nan() && l.course_rate.is_nan(), "{l:?}");
+                    }
                 }
             }
         }

@@ -59,6 +59,11 @@ fn fingerprint(sim: &Simulation) -> Vec<u64> {
 /// With gusts off (the default) nothing changes: these bit patterns were printed by the same
 /// run (4 UAVs, adaptation off, UAV 3 lost at 30 s, 60 s in 1 s steps) on main at 22cbaa4, before
 /// the gusts existed. If main's physics changes on purpose, re-print them there.
+///
+/// The 6-DOF run is still those bits. The kinematic model's stages were reordered since (the
+/// heading error as the angle between two vectors, the field's direction by a rotation: issue
+/// 11, docs/performance.md): the same equations with other roundings, so its run is held to the
+/// reordering's bound instead, 1e-12 relative, not to the bits.
 #[test]
 fn gusts_off_is_bit_identical_to_the_run_without_gusts() {
     #[rustfmt::skip]
@@ -79,7 +84,15 @@ fn gusts_off_is_bit_identical_to_the_run_without_gusts() {
     for (model, bits) in expected {
         let p = FormationParams { loss_time: 30.0, uav_model: model, ..params(GustIntensity::Off, 1, 3) };
         assert_eq!(p.gusts, FormationParams::defaults(4).gusts, "off is the default");
-        assert_eq!(fingerprint(&run(p, 60.0)), bits, "{model:?}");
+        let run = fingerprint(&run(p, 60.0));
+        if model == UavModelKind::SixDof {
+            assert_eq!(run, bits, "{model:?}");
+        } else {
+            for (k, (&now, &then)) in run.iter().zip(&bits).enumerate() {
+                let (now, then) = (f64::from_bits(now), f64::from_bits(then));
+                assert!((now - then).abs() <= 1e-12 * then.abs().max(1.0), "{model:?} value {k}: {now} vs {then}");
+            }
+        }
     }
 }
 

@@ -20,6 +20,26 @@ pub fn orbit_angle(north: f64, east: f64, target: (f64, f64)) -> (f64, f64) {
     (de.atan2(dn), dn.hypot(de))
 }
 
+/// Where an aircraft is on its orbit around the target.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OrbitPosition {
+    /// Orbit angle phi (rad), as `orbit_angle`.
+    pub phi: f64,
+    /// Distance d to the target (m), as `orbit_angle`.
+    pub distance: f64,
+    /// The unit vector from the target to the aircraft, (cos phi, sin phi) from the components
+    /// ((n - c_n, e - c_e) / d; (1, 0) at the target, where phi = atan2(0, 0) = 0).
+    pub radial: (f64, f64),
+}
+
+/// [`orbit_angle`] with the radial unit vector.
+pub fn orbit_position(north: f64, east: f64, target: (f64, f64)) -> OrbitPosition {
+    let (phi, distance) = orbit_angle(north, east, target);
+    let (dn, de) = (north - target.0, east - target.1);
+    let radial = if distance > 0.0 { (dn / distance, de / distance) } else { (1.0, 0.0) };
+    OrbitPosition { phi, distance, radial }
+}
+
 /// Phase shift on the link i -> j: p = wrap2pi(lambda (phi_j - phi_i)).
 pub fn shift(lambda: f64, phi_tail: f64, phi_head: f64) -> f64 {
     wrap2pi(lambda * (phi_head - phi_tail))

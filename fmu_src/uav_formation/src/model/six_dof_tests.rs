@@ -303,14 +303,14 @@ fn airspeed_step_settles() {
 fn steady_orbit_holds_rho_v0_and_altitude() {
     use super::guidance::orbit_commands;
     use super::params::FormationParams;
-    use super::phase::orbit_angle;
+    use super::phase::orbit_position;
     let p = FormationParams::defaults(1);
     let ac = SixDofAircraft::zagi(V0).expect("trim");
     let wind = Wind::default();
     let x0 = ac.initial_state(&start(), V0, &wind);
     let cmd = |_: f64, k: &Kinematics| {
-        let (phi, d) = orbit_angle(k.north, k.east, (0.0, 0.0));
-        orbit_commands(&p, phi, d, k, V0, (0.0, 0.0), &wind).commands
+        let orbit = orbit_position(k.north, k.east, (0.0, 0.0));
+        orbit_commands(&p, &orbit, k, V0, (0.0, 0.0), &wind, SixDofAircraft::STEERING).commands
     };
     let (mut dr, mut dv, mut dh): (f64, f64, f64) = (0.0, 0.0, 0.0);
     fly(&ac, x0, wind, 600.0, cmd, |t, _, k| {

@@ -9,6 +9,7 @@
 
 use super::{Aircraft, AircraftReport, Commands, GustNoise, Kinematics, Wind};
 use crate::model::angles::wrap;
+use crate::model::guidance::Steering;
 use crate::model::integrator::StateVector;
 use crate::model::params::InitialCondition;
 use serde::{Deserialize, Serialize};
@@ -28,16 +29,21 @@ pub struct KinematicAircraft {
     pub max_climb_rate: f64,
     /// Bank-angle limit (rad) that bounds the turn rate.
     pub max_roll: f64,
+    /// tan(max_roll), computed once with it (the turn-rate limit g tan(max_roll) / V of every
+    /// stage would otherwise take a tangent of a constant).
+    pub tan_max_roll: f64,
 }
 
 impl Default for KinematicAircraft {
     fn default() -> Self {
+        let max_roll = 45f64.to_radians();
         KinematicAircraft {
             b_airspeed: 1.0,
             b_heading: 1.0,
             b_altitude: 0.5,
             max_climb_rate: 2.5,
-            max_roll: 45f64.to_radians(),
+            max_roll,
+            tan_max_roll: max_roll.tan(),
         }
     }
 }
@@ -75,10 +81,15 @@ impl KinematicAircraft {
 
     /// Heading rate: first-order tracking of the commanded air-relative heading plus its rate
     /// feed-forward (along the orbit, and from this model's own airspeed rate), bank-angle limited.
+    /// The heading error wrap(psi_c - chi) is the angle from the heading's unit vector
+    /// (cos chi, sin chi) to the commanded air velocity: atan2 of their cross and dot products.
     fn heading_rate(&self, x: &KinematicState, cmd: &Commands) -> f64 {
-        let limit = GRAVITY * self.max_roll.tan() / x.airspeed.max(1.0); // chi_dot = g tan(phi)/V
+        let limit = GRAVITY * self.tan_max_roll / x.airspeed.max(1.0); // chi_dot = g tan(phi)/V
         let feed_forward = cmd.heading_per_airspeed * self.airspeed_rate(x, cmd);
-        (self.b_heading * wrap(cmd.heading - x.chi) + cmd.heading_rate + feed_forward).clamp(-limit, limit)
+        let (sin, cos) = x.chi.sin_cos();
+        let (an, ae) = cmd.air_velocity;
+        let error = (cos * ae - sin * an).atan2(cos * an + sin * ae);
+        (self.b_heading * error + cmd.heading_rate + feed_forward).clamp(-limit, limit)
     }
 
     /// V' = b_Va (V_c - V).
@@ -93,6 +104,7 @@ impl KinematicAircraft {
 
 impl Aircraft for KinematicAircraft {
     type State = KinematicState;
+    const STEERING: Steering = Steering::AirHeading;
 
     fn initial_state(&self, init: &InitialCondition, airspeed: f64, _wind: &Wind) -> KinematicState {
         KinematicState { north: init.north, east: init.east, altitude: init.altitude, airspeed, chi: init.course }
@@ -111,17 +123,19 @@ impl Aircraft for KinematicAircraft {
 
     fn kinematics(&self, x: &KinematicState, wind: &Wind) -> Kinematics {
         let (vn, ve) = Self::ground_velocity(x, wind);
-        let (an, ae) = (x.airspeed * x.chi.cos(), x.airspeed * x.chi.sin());
+        Kinematics { course: ve.atan2(vn), groundspeed: vn.hypot(ve), ..self.stage_kinematics(x, wind) }
+    }
+
+    /// The horizontal air-relative velocity is V (cos chi, sin chi), of magnitude |V|.
+    fn stage_kinematics(&self, x: &KinematicState, _wind: &Wind) -> Kinematics {
         Kinematics {
             north: x.north,
             east: x.east,
             altitude: x.altitude,
-            course: ve.atan2(vn),
+            course: f64::NAN,
             airspeed: x.airspeed,
-            groundspeed: vn.hypot(ve),
-            // From the components, as the course is: without wind both pairs are the same numbers.
-            air_heading: ae.atan2(an),
-            horizontal_airspeed: an.hypot(ae),
+            groundspeed: f64::NAN,
+            horizontal_airspeed: x.airspeed.abs(),
         }
     }
 

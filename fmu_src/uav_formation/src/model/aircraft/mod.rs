@@ -4,6 +4,7 @@
 pub mod kinematic;
 pub mod six_dof;
 
+use super::guidance::Steering;
 use super::integrator::StateVector;
 use super::params::InitialCondition;
 use serde::{Serialize, de::DeserializeOwned};
@@ -18,9 +19,11 @@ pub struct Commands {
     pub airspeed: f64,
     /// Commanded course over ground chi_c (rad), unwrapped to within pi of the current course.
     pub course: f64,
-    /// Commanded air-relative heading psi_c (rad): the direction of the horizontal air-relative
-    /// velocity, unwrapped to within pi of the current one (`Kinematics::air_heading`).
-    pub heading: f64,
+    /// Commanded horizontal air-relative velocity (north, east; m/s, of magnitude V): its
+    /// direction is the commanded air-relative heading psi_c. A vector, so that an aircraft takes
+    /// its heading error as one angle between two vectors (the kinematic model), without
+    /// unwrapping angles.
+    pub air_velocity: (f64, f64),
     /// Commanded altitude h_c (m).
     pub altitude: f64,
     /// Feed-forward of the commanded course's rate, d chi_c / dt along the desired orbit (rad/s).
@@ -40,7 +43,7 @@ impl Commands {
         Commands {
             airspeed,
             course: direction,
-            heading: direction,
+            air_velocity: (airspeed * direction.cos(), airspeed * direction.sin()),
             altitude,
             course_rate: 0.0,
             heading_rate: 0.0,
@@ -78,13 +81,12 @@ pub struct Kinematics {
     pub north: f64,
     pub east: f64,
     pub altitude: f64,
-    /// Current course over ground (rad).
+    /// Current course over ground (rad). NaN from `stage_kinematics` of an aircraft that steers
+    /// by heading (the RK4 stages do not read it).
     pub course: f64,
     pub airspeed: f64,
+    /// Groundspeed (m/s); NaN from `stage_kinematics` like `course`.
     pub groundspeed: f64,
-    /// Direction of the horizontal air-relative velocity (rad, in (-pi, pi]): the horizontal
-    /// ground velocity minus the steady wind (gusts excluded).
-    pub air_heading: f64,
     /// Magnitude of that horizontal air-relative velocity (m/s): the speed V of the guidance's
     /// wind triangle (docs/guidance.md). The kinematic model's `airspeed` (up to rounding); for the
     /// 6-DOF it is V_a cos(gamma_a) without the gust (equal to V_a in level flight without gusts).
@@ -108,6 +110,10 @@ pub struct AircraftReport {
 pub trait Aircraft: Clone + Debug + Serialize + DeserializeOwned + PartialEq {
     type State: StateVector + Debug + PartialEq + Serialize + DeserializeOwned;
 
+    /// The commanded direction this aircraft flies: the guidance computes only that one in the
+    /// RK4 stages.
+    const STEERING: Steering;
+
     /// The state at the start of a run (6-DOF: trimmed wings-level flight at `airspeed`).
     fn initial_state(&self, init: &InitialCondition, airspeed: f64, wind: &Wind) -> Self::State;
 
@@ -124,6 +130,12 @@ pub trait Aircraft: Clone + Debug + Serialize + DeserializeOwned + PartialEq {
 
     /// What the guidance and phase layers read from the state.
     fn kinematics(&self, x: &Self::State, wind: &Wind) -> Kinematics;
+
+    /// What an RK4 stage reads: `kinematics`, except that an aircraft steering by heading may
+    /// leave `course` and `groundspeed` (an atan2 and a hypot) out as NaN.
+    fn stage_kinematics(&self, x: &Self::State, wind: &Wind) -> Kinematics {
+        self.kinematics(x, wind)
+    }
 
     /// Every reported output, given the commands in force.
     fn report(&self, x: &Self::State, cmd: &Commands, wind: &Wind) -> AircraftReport;

@@ -6,6 +6,7 @@
 use super::FormationState;
 use crate::model::aircraft::{GustNoise, Kinematics};
 use crate::model::integrator::{Rk4Buffers, StateBuffer};
+use crate::model::phase::OrbitPosition;
 
 impl<S> Default for FormationState<S> {
     fn default() -> Self {
@@ -29,8 +30,8 @@ impl<S: crate::model::integrator::StateVector> StateBuffer for FormationState<S>
 pub(super) struct Geometry {
     /// What the guidance reads from each aircraft's state.
     pub(super) kinematics: Vec<Kinematics>,
-    /// Orbit angle and distance of each aircraft around the target.
-    pub(super) angles: Vec<(f64, f64)>,
+    /// Where each aircraft is on its orbit around the target.
+    pub(super) angles: Vec<OrbitPosition>,
 }
 
 /// Everything a step of the formation writes besides its state.

@@ -18,6 +18,7 @@ pub mod trim;
 
 use super::{Aircraft, AircraftReport, Commands, GustNoise, Kinematics, Wind};
 use crate::model::angles::wrap;
+use crate::model::guidance::Steering;
 use crate::model::integrator::StateVector;
 use crate::model::params::{GustIntensity, InitialCondition};
 use air_data::AirData;
@@ -128,6 +129,7 @@ impl SixDofAircraft {
 
 impl Aircraft for SixDofAircraft {
     type State = SixDofState;
+    const STEERING: Steering = Steering::Course;
 
     /// Trimmed wings-level flight at `airspeed` (air-relative, level), heading chosen so that the
     /// ground course is `init.course` in the steady horizontal wind; integrators set so that the
@@ -175,7 +177,6 @@ impl Aircraft for SixDofAircraft {
             course,
             airspeed: self.air_data(x, wind).airspeed,
             groundspeed,
-            air_heading: ae.atan2(an),
             horizontal_airspeed: an.hypot(ae),
         }
     }
