@@ -1,0 +1,272 @@
+"""Where UavFormation stands: ns per UAV and RK4 step against N, next to vectorized NumPy.
+
+One run of this script measures, side by side on the same machine:
+
+- the FMU's doStep loop through fmpy's FMU2Slave (0.1 s communication steps, 10 internal RK4
+  steps each) for the kinematic and the 6-DOF aircraft at N = 4, 64, 1024 and 10,000;
+- `numpy_formation.py`, the same kinematic equations as whole-array NumPy, the same RK4 steps;
+- the per-call floors: MovingTarget standing still (the same FMI layer with a model that does
+  nothing per step) and `floor_fmu.c`, a C library whose doStep only advances its time (fmpy's
+  own cost per call);
+- with --callgrind, valgrind's instruction counts per UAV-step at N = 64 (the C loop
+  `step_loop.c` with STEPS doSteps minus the same with 0: instantiation and initialization
+  cancel), which are repeatable where wall times on a shared machine are not;
+- with --baseline DIR, the same loops for FMUs of another build (DIR/UavFormation_<N>.fmu), e.g.
+  of an older commit, in the same run.
+
+Times are medians of --repeat runs (default 5). It prints a table and writes
+target/bench/performance.png (ns per UAV-step against N) and target/bench/performance.csv.
+
+    .venv/bin/python benchmarks/performance.py [--sizes 4 64 1024 10000] [--repeat 5]
+        [--callgrind] [--baseline DIR] [--check]
+
+The FMUs are built with build_fmu into target/bench/ unless they are there already (--rebuild
+builds them anew). --check first runs NumPy and the FMU from the same start for 60 s at N = 4
+and prints how far apart they end (the NumPy implementation must be the same model).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import os
+import statistics
+import subprocess
+import sys
+import time
+import zipfile
+from pathlib import Path
+
+import fmpy
+from fmpy import read_model_description
+from fmpy.fmi2 import FMU2Slave
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "examples"))
+from choices import choice_codes  # noqa: E402
+from numpy_formation import NumpyFormation  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+BENCH = ROOT / "target" / "bench"
+STEP = 0.1  # communication step (s)
+INTERNAL = 10  # RK4 steps per doStep (step_size 0.01 s)
+# Internal RK4 steps per timed run and size: long enough to time, short enough for N = 10,000.
+TARGET_UAV_STEPS = {"kinematic": 4_000_000, "six_dof": 600_000}
+NUMPY_UAV_STEPS = 20_000  # NumPy: at least 10 RK4 steps
+
+
+def build(n: int, rebuild: bool) -> Path:
+    out = BENCH / f"UavFormation_{n}.fmu"
+    if rebuild or not out.is_file():
+        subprocess.run(["cargo", "run", "--release", "--quiet", "--bin", "build_fmu", "--", "--model",
+                        "uav_formation", "--uavs", str(n), "--out", str(out), "--native"], cwd=ROOT, check=True)
+    return out
+
+
+def floor_fmu() -> Path:
+    """The C floor FMU as an unzipped directory (fmpy loads binaries/linux64/Floor.so)."""
+    d = BENCH / "floor"
+    lib = d / "binaries" / "linux64" / "Floor.so"
+    lib.parent.mkdir(parents=True, exist_ok=True)
+    subprocess.run(["cc", "-O2", "-shared", "-fPIC", "-o", str(lib), str(ROOT / "benchmarks" / "floor_fmu.c")],
+                   check=True)
+    return d
+
+
+class Loop:
+    """An instantiated, initialized FMU2Slave and its doStep loop."""
+
+    def __init__(self, unzipdir, guid, identifier, integers=None):
+        self.s = FMU2Slave(guid=guid, unzipDirectory=str(unzipdir), modelIdentifier=identifier, instanceName="bench")
+        self.s.instantiate()
+        for vr, value in (integers or {}).items():
+            self.s.setInteger([vr], [value])
+        self.s.setupExperiment(startTime=0.0)
+        self.s.enterInitializationMode()
+        self.s.exitInitializationMode()
+        self.t = 0.0
+
+    def run(self, steps):
+        s, t = self.s, self.t
+        t0 = time.perf_counter()
+        for k in range(steps):
+            s.doStep(t + k * STEP, STEP)
+        elapsed = time.perf_counter() - t0
+        self.t = t + steps * STEP
+        return elapsed
+
+    def close(self):
+        self.s.terminate()
+        self.s.freeInstance()
+
+
+def fmu_loop(fmu: Path, model: str):
+    md = read_model_description(str(fmu))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    codes = choice_codes(fmu)
+    return Loop(fmpy.extract(str(fmu)), md.guid, md.coSimulation.modelIdentifier,
+                {vr["uav_model"]: codes["uav_model"][model]})
+
+
+def median_ns_per_uav_step(loop, n, steps, repeat):
+    loop.run(max(1, steps // 10))  # warm up (caches, first-step allocations)
+    runs = [loop.run(steps) / (steps * INTERNAL * n) * 1e9 for _ in range(repeat)]
+    return statistics.median(runs), runs
+
+
+def numpy_ns_per_uav_step(fmu, n, rk4_steps, repeat):
+    f = NumpyFormation(str(fmu))
+    f.advance(max(1, rk4_steps // 10))
+    runs = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        f.advance(rk4_steps)
+        runs.append((time.perf_counter() - t0) / (rk4_steps * n) * 1e9)
+    return statistics.median(runs), runs
+
+
+def per_call_ns(loop, steps, repeat):
+    loop.run(steps // 10)
+    return statistics.median(loop.run(steps) / steps * 1e9 for _ in range(repeat))
+
+
+def check_numpy(fmu4: Path):
+    """NumPy and the FMU from the same start, 60 s at N = 4: the largest differences."""
+    f = NumpyFormation(str(fmu4))
+    f.advance(int(round(60.0 / f.h)))
+    md = read_model_description(str(fmu4))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    loop = fmu_loop(fmu4, "kinematic")
+    loop.run(600)
+    names = ["north", "east", "altitude", "airspeed"]
+    worst = {}
+    for k, q in enumerate(names):
+        got = loop.s.getReal([vr[f"uav[{i}].{q}"] for i in range(1, f.n + 1)])
+        worst[q] = max(abs(a - b) for a, b in zip(got, f.x[k]))
+    loop.close()
+    print("NumPy vs FMU after 60 s, N = 4: " + ", ".join(f"max |d {q}| {d:.2e}" for q, d in worst.items()))
+    return worst
+
+
+def callgrind(fmu: Path, model: str, steps: int) -> float:
+    """Instructions per UAV-step: callgrind's total of `steps` doSteps minus that of 0."""
+    loop_c = BENCH / "step_loop"
+    subprocess.run(["cc", "-O2", "-o", str(loop_c), str(ROOT / "benchmarks" / "step_loop.c"), "-ldl"], check=True)
+    d = BENCH / f"cg-{fmu.stem}"
+    d.mkdir(parents=True, exist_ok=True)
+    with zipfile.ZipFile(fmu) as z:
+        z.extractall(d)
+    md = read_model_description(str(fmu))
+    n = sum(1 for v in md.modelVariables if v.name.endswith(".north0"))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    setting = f"{vr['uav_model']}={choice_codes(fmu)['uav_model'][model]}"
+    lib = d / "binaries" / "linux64" / f"{md.coSimulation.modelIdentifier}.so"
+    totals = []
+    for s in (steps, 0):
+        out = d / f"callgrind.{model}.{s}.out"
+        subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}", str(loop_c), str(lib),
+                        md.guid, str(s), str(STEP), setting], check=True, capture_output=True,
+                       env={**os.environ, "LC_ALL": "C"})
+        totals.append(next(int(line.split()[1]) for line in out.read_text().splitlines()
+                           if line.startswith("summary:") or line.startswith("totals:")))
+    return (totals[0] - totals[1]) / (steps * INTERNAL * n)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--sizes", type=int, nargs="*", default=[4, 64, 1024, 10000])
+    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--rebuild", action="store_true")
+    ap.add_argument("--callgrind", action="store_true")
+    ap.add_argument("--baseline", type=Path)
+    ap.add_argument("--check", action="store_true")
+    args = ap.parse_args()
+    BENCH.mkdir(parents=True, exist_ok=True)
+    fmus = {n: build(n, args.rebuild) for n in args.sizes}
+    if args.check:
+        check_numpy(fmus.get(4) or build(4, args.rebuild))
+    rows = []
+    for n in args.sizes:
+        row = {"N": n}
+        for model in ("kinematic", "six_dof"):
+            steps = max(1, TARGET_UAV_STEPS[model] // (INTERNAL * n))
+            loop = fmu_loop(fmus[n], model)
+            row[f"fmu_{model}"], _ = median_ns_per_uav_step(loop, n, steps, args.repeat)
+            loop.close()
+            if args.baseline:
+                loop = fmu_loop(args.baseline / f"UavFormation_{n}.fmu", model)
+                row[f"baseline_{model}"], _ = median_ns_per_uav_step(loop, n, steps, args.repeat)
+                loop.close()
+        row["numpy_kinematic"], _ = numpy_ns_per_uav_step(fmus[n], n, max(10, NUMPY_UAV_STEPS // n), args.repeat)
+        row["speedup_vs_numpy"] = row["numpy_kinematic"] / row["fmu_kinematic"]
+        rows.append(row)
+        print(f"N = {n}: " + ", ".join(f"{k} {v:.1f}" for k, v in row.items() if k != "N"), flush=True)
+    mt = ROOT / "target" / "fmu" / "MovingTarget.fmu"
+    md = read_model_description(str(mt))
+    layer = Loop(fmpy.extract(str(mt)), md.guid, "MovingTarget")
+    layer_ns = per_call_ns(layer, 50_000, args.repeat)
+    layer.close()
+    floor = Loop(floor_fmu(), "{floor}", "Floor")
+    floor_ns = per_call_ns(floor, 50_000, args.repeat)
+    floor.close()
+    instructions = {}
+    if args.callgrind:
+        fmu64 = fmus.get(64) or build(64, args.rebuild)
+        for model, steps in (("kinematic", 100), ("six_dof", 20)):
+            instructions[model] = callgrind(fmu64, model, steps)
+            if args.baseline:
+                instructions[f"baseline_{model}"] = callgrind(args.baseline / "UavFormation_64.fmu", model, steps)
+    print()
+    print(f"machine: {os.uname().machine}, {os.cpu_count()} cores, {platform_cpu()}")
+    print("ns per UAV and internal RK4 step (median of %d), fmpy FMU2Slave doStep loop:" % args.repeat)
+    keys = [k for k in rows[0] if k != "N"]
+    print(f"{'N':>6} " + " ".join(f"{k:>18}" for k in keys))
+    for row in rows:
+        print(f"{row['N']:>6} " + " ".join(f"{row[k]:>18.1f}" for k in keys))
+    print(f"per doStep call: MovingTarget (standing; the FMI layer) {layer_ns:.0f} ns, C floor FMU {floor_ns:.0f} ns")
+    for k, v in instructions.items():
+        print(f"callgrind, N = 64, {k}: {v:.0f} instructions per UAV-step")
+    with open(BENCH / "performance.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=["N", *keys])
+        w.writeheader()
+        w.writerows(rows)
+    plot(rows, layer_ns, floor_ns)
+
+
+def platform_cpu():
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return "unknown CPU"
+
+
+def plot(rows, layer_ns, floor_ns):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    ns = [r["N"] for r in rows]
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for key, label, style in [("fmu_kinematic", "FMU, kinematic", "o-"), ("fmu_six_dof", "FMU, 6-DOF", "s-"),
+                              ("numpy_kinematic", "NumPy, kinematic", "^--"),
+                              ("baseline_kinematic", "baseline FMU, kinematic", "o:"),
+                              ("baseline_six_dof", "baseline FMU, 6-DOF", "s:")]:
+        if key in rows[0]:
+            ax.loglog(ns, [r[key] for r in rows], style, label=label)
+    ax.loglog(ns, [layer_ns / (INTERNAL * n) for n in ns], "k-.", lw=0.8, label="FMI layer per call / (10 N)")
+    ax.loglog(ns, [floor_ns / (INTERNAL * n) for n in ns], "k:", lw=0.8, label="fmpy + C floor per call / (10 N)")
+    ax.set_xlabel("UAVs N")
+    ax.set_ylabel("ns per UAV and RK4 step")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(BENCH / "performance.png", dpi=120)
+    print(f"wrote {BENCH / 'performance.png'} and {BENCH / 'performance.csv'}")
+
+
+if __name__ == "__main__":
+    main()
