@@ -8,6 +8,8 @@ One run of this script measures, side by side on the same machine:
 - the per-call floors: MovingTarget standing still (the same FMI layer with a model that does
   nothing per step) and `floor_fmu.c`, a C library whose doStep only advances its time (fmpy's
   own cost per call);
+- a 900 s kinematic 4-UAV run three ways: the bare doStep loop, one point of examples/sweep.py
+  (the Dask sweep's task) and fmpy's simulate_fmu;
 - with --callgrind, valgrind's instruction counts per UAV-step at N = 64 (the C loop
   `step_loop.c` with STEPS doSteps minus the same with 0: instantiation and initialization
   cancel), which are repeatable where wall times on a shared machine are not;
@@ -209,6 +211,7 @@ def main():
     floor = Loop(floor_fmu(), "{floor}", "Floor")
     floor_ns = per_call_ns(floor, 50_000, args.repeat)
     floor.close()
+    sweep_times = sweep_overhead(ROOT / "target" / "fmu" / "UavFormation.fmu", args.repeat)
     instructions = {}
     if args.callgrind:
         fmu64 = fmus.get(64) or build(64, args.rebuild)
@@ -224,6 +227,9 @@ def main():
     for row in rows:
         print(f"{row['N']:>6} " + " ".join(f"{row[k]:>18.1f}" for k in keys))
     print(f"per doStep call: MovingTarget (standing; the FMI layer) {layer_ns:.0f} ns, C floor FMU {floor_ns:.0f} ns")
+    bare, point, full = sweep_times
+    print(f"a 900 s kinematic 4-UAV run: bare doStep loop {bare:.3f} s, sweep point {point:.3f} s "
+          f"({point / bare:.2f}x), fmpy simulate_fmu {full:.3f} s ({full / bare:.2f}x)")
     for k, v in instructions.items():
         print(f"callgrind, N = 64, {k}: {v:.0f} instructions per UAV-step")
     with open(BENCH / "performance.csv", "w", newline="") as f:
@@ -231,6 +237,38 @@ def main():
         w.writeheader()
         w.writerows(rows)
     plot(rows, layer_ns, floor_ns)
+
+
+def sweep_overhead(fmu: Path, repeat: int):
+    """Medians of a 900 s kinematic run of the 4-UAV FMU: the bare doStep loop, one point of
+    examples/sweep.py (the same run, final values only) and fmpy's simulate_fmu (every step
+    recorded)."""
+    import sweep
+    from fmpy import simulate_fmu
+
+    kinematic = choice_codes(fmu)["uav_model"]["kinematic"]
+    fmu_bytes = fmu.read_bytes()
+    unzipdir = sweep._unpacked_fmu(fmu_bytes)
+
+    def bare():
+        loop = fmu_loop(fmu, "kinematic")
+        elapsed = loop.run(9000)
+        loop.close()
+        return elapsed
+
+    def timed(f):
+        t0 = time.perf_counter()
+        f()
+        return time.perf_counter() - t0
+
+    def point():
+        return sweep.simulate_point(fmu_bytes, {"uav_model": kinematic}, 900.0, 0.1)
+
+    def full():
+        return simulate_fmu(unzipdir, stop_time=900.0, output_interval=0.1, start_values={"uav_model": kinematic})
+
+    return (statistics.median(bare() for _ in range(repeat)), statistics.median(timed(point) for _ in range(repeat)),
+            statistics.median(timed(full) for _ in range(repeat)))
 
 
 def platform_cpu():

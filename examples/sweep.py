@@ -6,9 +6,10 @@
 
 Without --scheduler a LocalCluster (one single-threaded worker process per core) runs the sweep.
 Every combination of the listed values (loss time, tau_p, lost UAV, wind, adaptation, aircraft
-model, topology) is one task: fmpy's simulate_fmu on the DefaultExperiment grid, returning the final
-values. The FMU travels to the workers as bytes (scattered once, unpacked once per worker), so the
-workers need fmpy but no shared file system.
+model, topology) is one task: the FMU driven by fmpy's FMU2Slave on the DefaultExperiment grid
+exactly as simulate_fmu drives it, returning the final values (without recording every step). The
+FMU travels to the workers as bytes (scattered once, unpacked once per worker), so the workers need
+fmpy but no shared file system.
 
 The results are a tidy table, one row per run, written to results/sweep.csv (and printed): the
 columns COLUMNS below, i.e. the run's number, every sweepable parameter with the value the run used
@@ -60,25 +61,69 @@ def _unpacked_fmu(fmu_bytes: bytes) -> str:
     return cache[key]
 
 
+def final_values(unzipdir: str, start_values: dict, stop_time: float, step: float, names: list[str]) -> dict:
+    """The values of `names` at `stop_time`: the FMU driven on the grid 0, step, 2 step, ... as
+    fmpy's simulate_fmu drives it (setupExperiment with the stop time, start values in
+    Instantiated, the communication points start + n step, the same isclose rule at the end),
+    without recording every step: a sweep needs the final values only, so it pays for the model
+    and not for a recorder (docs/performance.md). The results are those of simulate_fmu, bit for
+    bit (tests/python/test_sweep.py)."""
+    from math import isclose
+
+    from fmpy import read_model_description
+    from fmpy.fmi2 import FMU2Slave
+
+    md = read_model_description(unzipdir)
+    variables = {v.name: v for v in md.modelVariables}
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir, modelIdentifier=md.coSimulation.modelIdentifier,
+                    instanceName="sweep")
+    fmu.instantiate()
+    try:
+        fmu.setupExperiment(startTime=0.0, stopTime=stop_time)
+        for name, value in start_values.items():
+            v = variables[name]
+            if v.type == "Real":
+                fmu.setReal([v.valueReference], [float(value)])
+            elif v.type == "Boolean":
+                fmu.setBoolean([v.valueReference], [bool(value)])
+            else:
+                fmu.setInteger([v.valueReference], [int(value)])
+        fmu.enterInitializationMode()
+        fmu.exitInitializationMode()
+        time, n = 0.0, 0
+        while not (time > stop_time or isclose(time, stop_time)):
+            next_point = (n + 1) * step
+            if next_point > stop_time and not isclose(next_point, stop_time):
+                break
+            fmu.doStep(currentCommunicationPoint=time, communicationStepSize=next_point - time)
+            time, n = next_point, n + 1
+        out = {}
+        for name in names:
+            v = variables[name]
+            get = {"Real": fmu.getReal, "Boolean": fmu.getBoolean}.get(v.type, fmu.getInteger)
+            out[name] = get([v.valueReference])[0]
+        fmu.terminate()
+    finally:
+        fmu.freeInstance()
+    return out
+
+
 def simulate_point(fmu_bytes: bytes, start_values: dict, stop_time: float, step: float) -> dict:
     """One sweep point: its final values (the RESULTS columns)."""
-    from fmpy import simulate_fmu
-
     outputs = [f"uav[{i}].{q}" for i in range(1, N_UAVS + 1) for q in ("airspeed", "alive", "error_next")]
-    r = simulate_fmu(_unpacked_fmu(fmu_bytes), stop_time=stop_time, output_interval=step,
-                     start_values=start_values, output=outputs + ["E", "alive_count"])
-    alive = [i for i in range(1, N_UAVS + 1) if r[f"uav[{i}].alive"][-1]]
-    speeds = [float(r[f"uav[{i}].airspeed"][-1]) for i in alive]
+    r = final_values(_unpacked_fmu(fmu_bytes), start_values, stop_time, step, outputs + ["E", "alive_count"])
+    alive = [i for i in range(1, N_UAVS + 1) if r[f"uav[{i}].alive"]]
+    speeds = [float(r[f"uav[{i}].airspeed"]) for i in alive]
     return {
-        "alive_count": int(r["alive_count"][-1]),
+        "alive_count": int(r["alive_count"]),
         "alive": " ".join(map(str, alive)),
-        **{f"airspeed_{i}": (float(r[f"uav[{i}].airspeed"][-1]) if i in alive else None)
+        **{f"airspeed_{i}": (float(r[f"uav[{i}].airspeed"]) if i in alive else None)
            for i in range(1, N_UAVS + 1)},
         "mean_airspeed": sum(speeds) / len(speeds),
         "min_airspeed": min(speeds),
         "max_airspeed": max(speeds),
-        "max_abs_error": max(abs(float(r[f"uav[{i}].error_next"][-1])) for i in alive),
-        "E": float(r["E"][-1]),
+        "max_abs_error": max(abs(float(r[f"uav[{i}].error_next"])) for i in alive),
+        "E": float(r["E"]),
     }
 
 

@@ -83,3 +83,23 @@ def test_the_sweep_command_writes_one_row_per_run(fmu_path, defaults, sim, tmp_p
         assert (float(r["min_airspeed"]), float(r["max_airspeed"])) == (min(speeds), max(speeds))
         assert float(r["max_abs_error"]) == max(abs(float(res.final(f"uav[{i}].error_next"))) for i in alive)
         assert float(r["E"]) == float(res.final("E"))
+
+
+def test_a_sweep_point_is_simulate_fmus_run_bit_for_bit(fmu_path):
+    """The sweep drives the FMU itself and reads only the final values (no recorder); what it reads
+    is what fmpy's simulate_fmu ends with, bit for bit, also with an input, a loss and a stop time
+    off the grid's multiples of 1 s (so the last step and the isclose rule at the end are those of
+    fmpy)."""
+    from fmpy import simulate_fmu
+
+    unzipdir = sweep._unpacked_fmu(fmu_path.read_bytes())
+    names = ["uav[1].airspeed", "uav[2].airspeed", "uav[3].airspeed", "uav[4].airspeed", "uav[2].alive",
+             "uav[4].error_next", "E", "alive_count"]
+    for start, stop in [({"lost_uav": 2, "loss_time": 50.0, "uav_model": 1, "wind_north": 1.5, "tau_p": 0.2}, 123.4),
+                        ({"uav_model": 2, "lost_uav": 3, "loss_time": 10.0}, 20.0)]:
+        got = sweep.final_values(unzipdir, start, stop, 0.1, names)
+        ref = simulate_fmu(unzipdir, stop_time=stop, output_interval=0.1, start_values=start, output=names)
+        for name in names:
+            assert got[name] == ref[name][-1], (name, got[name], ref[name][-1])
+        assert not got["uav[2].alive"] if start["lost_uav"] == 2 else got["uav[2].alive"]
+
