@@ -33,6 +33,9 @@ pub struct Instance<M: Model> {
     /// The run: built when initialization ends, or earlier when an output is read in
     /// initialization mode (initial outputs follow the parameters).
     run: Option<M>,
+    /// The last run, set aside when a set before the end of initialization made it stale: the
+    /// next build hands it to `Model::rebuild`. Not part of the instance's state (never saved).
+    stale: Option<M>,
     clock: Clock,
     states: StateRegistry<M>,
     /// Set by fmi2FreeInstance: the guard unregisters the instance after the call.
@@ -131,6 +134,7 @@ impl<M: Model> Instance<M> {
             guid: expected,
             settings,
             run: None,
+            stale: None,
             clock: Clock::ZERO,
             states: StateRegistry::default(),
             free_requested: false,
@@ -183,7 +187,9 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn enter_initialization_mode(&mut self) -> FmiResult {
-        self.run = None;
+        if let Some(run) = self.run.take() {
+            self.stale = Some(run);
+        }
         self.state = ModelState::InitializationMode;
         Ok(())
     }
@@ -213,6 +219,7 @@ impl<M: Model> Instance<M> {
     pub fn reset(&mut self) -> FmiResult {
         self.settings = M::default_settings(self.structure);
         self.run = None;
+        self.stale = None;
         self.clock = Clock::ZERO;
         self.state = ModelState::Instantiated;
         self.dirty = true;
@@ -229,8 +236,11 @@ impl<M: Model> Instance<M> {
         if self.run.is_none() {
             M::check_settings(&self.settings).map_err(|e| FmiError::refused(format!("invalid parameters: {e}")))?;
             let mut log = ModelLog { logger: &self.logger, warned: false };
-            let run = M::instantiate(&self.settings, self.clock.start, &mut log)
-                .map_err(|e| FmiError::refused(format!("invalid parameters: {e}")))?;
+            let run = match self.stale.take() {
+                Some(previous) => M::rebuild(previous, &self.settings, self.clock.start, &mut log),
+                None => M::instantiate(&self.settings, self.clock.start, &mut log),
+            }
+            .map_err(|e| FmiError::refused(format!("invalid parameters: {e}")))?;
             self.warned |= log.warned;
             self.run = Some(run);
         }
@@ -395,7 +405,10 @@ impl<M: Model> Instance<M> {
             }
             self.settings = next;
         } else if !running && !vrs.is_empty() {
-            self.run = None; // initial outputs follow parameters and inputs
+            // Initial outputs follow parameters and inputs: the run is rebuilt at the next read.
+            if let Some(run) = self.run.take() {
+                self.stale = Some(run);
+            }
         }
         self.dirty |= !vrs.is_empty();
         Ok(())
@@ -645,6 +658,7 @@ impl<M: Model> Instance<M> {
         self.state = s.state;
         self.settings = s.settings;
         self.run = s.run;
+        self.stale = None;
         self.clock = s.clock;
         self.dirty = true;
         Ok(())

@@ -110,6 +110,21 @@ pub trait Model: Clone + Serialize + DeserializeOwned + Send + 'static {
     /// A run from `settings`, starting at the importer's `start_time` (FMI model time).
     fn instantiate(settings: &Self::Settings, start_time: f64, log: &mut dyn EventLog) -> Result<Self, Self::Error>;
 
+    /// A run from `settings` where `previous` was built from earlier settings of the same
+    /// instance: before initialization ends, every set of a parameter or input rebuilds the run
+    /// (the initial outputs follow them). The default builds anew; a model whose construction is
+    /// costly keeps what the changed settings do not touch. The result must be the run
+    /// `instantiate` would build.
+    fn rebuild(
+        previous: Self,
+        settings: &Self::Settings,
+        start_time: f64,
+        log: &mut dyn EventLog,
+    ) -> Result<Self, Self::Error> {
+        drop(previous);
+        Self::instantiate(settings, start_time, log)
+    }
+
     /// Tunable parameters changed between steps (the new settings passed every rule).
     fn retune(&mut self, settings: &Self::Settings);
 

@@ -29,6 +29,19 @@ pub struct UavFormation {
 }
 
 impl UavFormation {
+    /// The run around a freshly built simulation: latched failures applied, events and
+    /// unorbitable targets logged.
+    fn around(sim: Simulation, settings: &Settings, log: &mut dyn EventLog) -> Result<Self, FormationError> {
+        let n = settings.failed.len();
+        let mut run = UavFormation { sim, warned_unorbitable: vec![false; n] };
+        let mut events = Vec::new();
+        run.apply_failures(settings, &mut events);
+        log_events(log, &events);
+        warn_unorbitable(log, &run.sim, &vec![None; settings.failed.len()]);
+        run.warned_unorbitable = run.sim.unorbitable().iter().map(Option::is_some).collect();
+        Ok(run)
+    }
+
     pub fn simulation(&self) -> &Simulation {
         &self.sim
     }
@@ -171,14 +184,18 @@ impl Model for UavFormation {
 
     fn instantiate(settings: &Settings, start_time: f64, log: &mut dyn EventLog) -> Result<Self, FormationError> {
         let sim = Simulation::new(settings.params.clone(), settings.environment, start_time)?;
-        let n = settings.failed.len();
-        let mut run = UavFormation { sim, warned_unorbitable: vec![false; n] };
-        let mut events = Vec::new();
-        run.apply_failures(settings, &mut events);
-        log_events(log, &events);
-        warn_unorbitable(log, &run.sim, &vec![None; settings.failed.len()]);
-        run.warned_unorbitable = run.sim.unorbitable().iter().map(Option::is_some).collect();
-        Ok(run)
+        Self::around(sim, settings, log)
+    }
+
+    /// Keeps the 6-DOF design of the previous run when V0 did not change (`Simulation::rebuilt`).
+    fn rebuild(
+        previous: Self,
+        settings: &Settings,
+        start_time: f64,
+        log: &mut dyn EventLog,
+    ) -> Result<Self, FormationError> {
+        let sim = Simulation::rebuilt(previous.sim, settings.params.clone(), settings.environment, start_time)?;
+        Self::around(sim, settings, log)
     }
 
     fn retune(&mut self, settings: &Settings) {

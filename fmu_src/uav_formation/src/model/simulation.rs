@@ -48,6 +48,24 @@ impl Simulation {
         })
     }
 
+    /// [`Self::new`] where `previous` was built from earlier parameters: a 6-DOF design (trim
+    /// and gain search, milliseconds) made for the same V0 is kept; gusts are re-derived (they
+    /// depend on the intensity and the design airspeed only). The result equals `new`'s.
+    pub fn rebuilt(
+        previous: Simulation,
+        params: FormationParams,
+        environment: Environment,
+        start_time: f64,
+    ) -> Result<Self, FormationError> {
+        if let (UavModelKind::SixDof, Simulation::SixDof(f)) = (params.uav_model, &previous)
+            && f.aircraft().autopilot.trim.airspeed == params.v0
+        {
+            let aircraft = f.aircraft().clone().with_gusts(params.gusts);
+            return Ok(Simulation::SixDof(Box::new(Formation::new(params, aircraft, environment, start_time))));
+        }
+        Self::new(params, environment, start_time)
+    }
+
     pub fn time(&self) -> f64 {
         each!(self, f => f.time())
     }
@@ -112,6 +130,36 @@ impl Simulation {
         match self {
             Simulation::Kinematic(f) => Some(f),
             Simulation::SixDof(_) => None,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::params::GustIntensity;
+
+    /// A rebuilt simulation is the one `new` builds, whether the 6-DOF design is kept (V0
+    /// unchanged, other parameters and the gusts changed) or redone (V0 changed), and for the
+    /// kinematic model; and the design is kept only when it was made for the new V0.
+    #[test]
+    fn rebuilt_is_new() {
+        let env = Environment::default();
+        let six_dof = FormationParams { uav_model: UavModelKind::SixDof, ..FormationParams::defaults(4) };
+        let first = Simulation::new(six_dof.clone(), env, 0.0).expect("the defaults trim");
+        let mut changed = six_dof.clone();
+        changed.initial[0].north += 7.0;
+        changed.gusts = GustIntensity::Moderate;
+        changed.k_theta = 3.0;
+        let faster = FormationParams { v0: 12.5, ..six_dof.clone() };
+        let kinematic = FormationParams { uav_model: UavModelKind::Kinematic, ..six_dof };
+        for params in [changed, faster, kinematic] {
+            let rebuilt = Simulation::rebuilt(first.clone(), params.clone(), env, 3.0).expect("rebuilt");
+            let new = Simulation::new(params.clone(), env, 3.0).expect("new");
+            assert!(rebuilt == new, "{:?} {}", params.uav_model, params.v0);
+            if let Simulation::SixDof(f) = &rebuilt {
+                assert_eq!(f.aircraft().autopilot.trim.airspeed, params.v0);
+            }
         }
     }
 }
