@@ -84,10 +84,13 @@ fn each_derivative_variable_is_its_element_of_the_derivative_vector() {
         assert_eq!(f.exchange_rate(j % 4, j / 4).to_bits(), d.to_bits(), "element {j}");
     }
     // North and east rates of UAV 1 (elements 0 and 4: the north row, then the east row) are
-    // the ground velocity V (cos chi, sin chi) + wind (model.md 5.1).
+    // the ground velocity V (cos chi, sin chi) + wind (model.md 5.1), with the stages' sine and
+    // cosine (`vector_math`), which are libm's to 2 ulps.
     let (v, chi) = (f.exchange_state(0, 3), f.exchange_state(0, 4));
-    assert_eq!(dx[0], v * chi.cos() + 1.5);
-    assert_eq!(dx[4], v * chi.sin() - 0.5);
+    let (sin, cos) = crate::model::vector_math::sin_cos(chi);
+    assert_eq!(dx[0], v * cos + 1.5);
+    assert_eq!(dx[4], v * sin - 0.5);
+    assert!((dx[0] - (v * chi.cos() + 1.5)).abs() <= 4.0 * f64::EPSILON * v);
 }
 
 #[test]

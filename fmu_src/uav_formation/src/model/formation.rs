@@ -1,15 +1,16 @@
 //! The formation: N aircraft, their phase coordination, the loss events and the adaptation law,
 //! advanced by fixed-step RK4 that lands exactly on every event (model.md sections 1-5).
 
-use super::aircraft::{Aircraft, GustNoise, Kinematics};
+use super::aircraft::{Aircraft, Commands, GustNoise, Kinematics};
 use super::environment::Environment;
 use super::error::FormationError;
 use super::guidance::{OrbitCommand, orbit_commands};
 use super::integrator::{StateVector, rk4_step_in_place};
 use super::outputs::{FormationOutputs, UavOutputs};
 use super::params::{AdaptationMode, FormationParams, Topology};
-use super::phase::{Coordination, DesiredCopies, OrbitPosition, adaptation_rate, coordinate, orbit_position};
+use super::phase::{Coordination, DesiredCopies, OrbitPosition, adaptation_rate, coordinate, orbit_position_of};
 use super::topology::{Neighbours, neighbours};
+use super::vector_math::atan2_into;
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
@@ -345,12 +346,23 @@ impl<A: Aircraft> Formation<A> {
     /// `t`, around the target extrapolated from the step's start to `t`, written into `geometry`.
     fn orbit_angles(&self, t: f64, x: &FormationState<A::State>, geometry: &mut Geometry) {
         let wind = &self.environment.wind;
-        let Geometry { kinematics, angles } = geometry;
+        let Geometry { kinematics, angles, offset_north, offset_east, phi, .. } = geometry;
         kinematics.clear();
         kinematics.extend(x.aircraft.iter().map(|s| self.aircraft.stage_kinematics(s, wind)));
-        let target = self.environment.target_at(t - self.step_start);
+        let (tn, te) = self.environment.target_at(t - self.step_start);
+        offset_north.clear();
+        offset_north.extend(kinematics.iter().map(|k| k.north - tn));
+        offset_east.clear();
+        offset_east.extend(kinematics.iter().map(|k| k.east - te));
+        atan2_into(offset_east, offset_north, phi);
         angles.clear();
-        angles.extend(kinematics.iter().map(|k| orbit_position(k.north, k.east, target)));
+        angles.extend(
+            offset_north
+                .iter()
+                .zip(offset_east.iter())
+                .zip(phi.iter())
+                .map(|((&n, &e), &p)| orbit_position_of((n, e), p)),
+        );
     }
 
     fn coordination(&self, i: usize, angles: &[OrbitPosition], copies: &DesiredCopies) -> Coordination {
@@ -388,23 +400,24 @@ impl<A: Aircraft> Formation<A> {
         rate: &mut FormationState<A::State>,
     ) {
         self.orbit_angles(t, x, geometry);
-        let Geometry { kinematics: kin, angles } = geometry;
+        let Geometry { kinematics: kin, angles, lanes, commands, alive, .. } = geometry;
         let adapt = self.adaptation_on();
         let wind = &self.environment.wind;
         let FormationState { aircraft, copies } = rate;
-        aircraft.clear();
         copies.clear();
-        for (i, (s, d)) in x.aircraft.iter().zip(&x.copies).enumerate() {
-            let frozen = DesiredCopies { next: 0.0, prev: 0.0 };
-            if !self.status[i].alive {
-                aircraft.push(s.add_scaled(-1.0, s)); // x - x: an exact zero rate of the same shape
+        commands.clear();
+        alive.clear();
+        let frozen = DesiredCopies { next: 0.0, prev: 0.0 };
+        for (i, d) in x.copies.iter().enumerate() {
+            let is_alive = self.status[i].alive;
+            alive.push(is_alive);
+            if !is_alive {
+                commands.push(Commands::level(0.0, 0.0, 0.0)); // not read: the UAV is frozen
                 copies.push(frozen);
                 continue;
             }
             let c = self.coordination(i, angles, d);
-            let n = noise.get(i).unwrap_or(&GustNoise::ZERO);
-            let cmd = self.commands(&kin[i], &angles[i], &c).commands;
-            aircraft.push(self.aircraft.derivative(s, &cmd, wind, n));
+            commands.push(self.commands(&kin[i], &angles[i], &c).commands);
             copies.push(if adapt {
                 DesiredCopies {
                     next: c.error_next.map_or(0.0, |e| adaptation_rate(&self.params, e)),
@@ -414,6 +427,7 @@ impl<A: Aircraft> Formation<A> {
                 frozen
             });
         }
+        self.aircraft.derivatives(&x.aircraft, commands, wind, noise, alive, lanes, aircraft);
     }
 
     /// The outputs at the current time, and the unorbitable flags (checked at every
@@ -421,7 +435,7 @@ impl<A: Aircraft> Formation<A> {
     fn update_outputs(&mut self) {
         let mut geometry = std::mem::take(&mut self.workspace.geometry);
         self.orbit_angles(self.time, &self.state, &mut geometry);
-        let Geometry { kinematics: _, angles } = &geometry;
+        let angles = &geometry.angles;
         let wind = self.environment.wind;
         let mut objective = 0.0;
         for i in 0..self.status.len() {

@@ -60,10 +60,11 @@ fn fingerprint(sim: &Simulation) -> Vec<u64> {
 /// run (4 UAVs, adaptation off, UAV 3 lost at 30 s, 60 s in 1 s steps) on main at 22cbaa4, before
 /// the gusts existed. If main's physics changes on purpose, re-print them there.
 ///
-/// The 6-DOF run is still those bits. The kinematic model's stages were reordered since (the
-/// heading error as the angle between two vectors, the field's direction by a rotation: issue
-/// 11, docs/performance.md): the same equations with other roundings, so its run is held to the
-/// reordering's bound instead, 1e-12 relative, not to the bits.
+/// Both runs were reordered since (issue 11, docs/performance.md): the kinematic model's heading
+/// error as the angle between two vectors and the field's direction by a rotation, and for both
+/// the orbit angle and the kinematic heading's sine/cosine from `vector_math`'s lane functions
+/// instead of libm. The same equations with other roundings, so the runs are held to the
+/// reordering's bound, 1e-12 relative, not to the bits.
 #[test]
 fn gusts_off_is_bit_identical_to_the_run_without_gusts() {
     #[rustfmt::skip]
@@ -85,13 +86,9 @@ fn gusts_off_is_bit_identical_to_the_run_without_gusts() {
         let p = FormationParams { loss_time: 30.0, uav_model: model, ..params(GustIntensity::Off, 1, 3) };
         assert_eq!(p.gusts, FormationParams::defaults(4).gusts, "off is the default");
         let run = fingerprint(&run(p, 60.0));
-        if model == UavModelKind::SixDof {
-            assert_eq!(run, bits, "{model:?}");
-        } else {
-            for (k, (&now, &then)) in run.iter().zip(&bits).enumerate() {
-                let (now, then) = (f64::from_bits(now), f64::from_bits(then));
-                assert!((now - then).abs() <= 1e-12 * then.abs().max(1.0), "{model:?} value {k}: {now} vs {then}");
-            }
+        for (k, (&now, &then)) in run.iter().zip(&bits).enumerate() {
+            let (now, then) = (f64::from_bits(now), f64::from_bits(then));
+            assert!((now - then).abs() <= 1e-12 * then.abs().max(1.0), "{model:?} value {k}: {now} vs {then}");
         }
     }
 }

@@ -13,6 +13,7 @@ pub mod params;
 pub mod phase;
 pub mod simulation;
 pub mod topology;
+pub mod vector_math;
 
 #[cfg(test)]
 mod tests;

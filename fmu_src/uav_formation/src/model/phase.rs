@@ -2,6 +2,7 @@
 
 use super::angles::{wrap, wrap2pi};
 use super::params::FormationParams;
+use super::vector_math;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::FRAC_2_PI;
 
@@ -14,10 +15,11 @@ pub struct DesiredCopies {
     pub prev: f64,
 }
 
-/// Orbit angle phi_i = atan2(e_i - c_e, n_i - c_n) and distance d_i to the target.
+/// Orbit angle phi_i = atan2(e_i - c_e, n_i - c_n) and distance d_i to the target (the
+/// arctangent of `vector_math`, as the stages take it for the whole formation at once).
 pub fn orbit_angle(north: f64, east: f64, target: (f64, f64)) -> (f64, f64) {
     let (dn, de) = (north - target.0, east - target.1);
-    (de.atan2(dn), dn.hypot(de))
+    (vector_math::atan2(de, dn), (dn * dn + de * de).sqrt())
 }
 
 /// Where an aircraft is on its orbit around the target.
@@ -34,8 +36,14 @@ pub struct OrbitPosition {
 
 /// [`orbit_angle`] with the radial unit vector.
 pub fn orbit_position(north: f64, east: f64, target: (f64, f64)) -> OrbitPosition {
-    let (phi, distance) = orbit_angle(north, east, target);
     let (dn, de) = (north - target.0, east - target.1);
+    orbit_position_of((dn, de), vector_math::atan2(de, dn))
+}
+
+/// The position of the offset `(dn, de)` from the target whose angle `phi` = atan2(de, dn) the
+/// caller has computed (for all UAVs at once: `vector_math::atan2_into`).
+pub fn orbit_position_of((dn, de): (f64, f64), phi: f64) -> OrbitPosition {
+    let distance = (dn * dn + de * de).sqrt();
     let radial = if distance > 0.0 { (dn / distance, de / distance) } else { (1.0, 0.0) };
     OrbitPosition { phi, distance, radial }
 }

@@ -7,11 +7,12 @@
 //! chi_dot = g tan(phi) / V, eq. 9.14). Tracking the heading, not the ground course, is what the
 //! state can do exactly in wind: chi is air-relative (docs/guidance.md).
 
-use super::{Aircraft, AircraftReport, Commands, GustNoise, Kinematics, Wind};
+use super::{Aircraft, AircraftReport, Commands, GustNoise, Kinematics, Lanes, Wind};
 use crate::model::angles::wrap;
 use crate::model::guidance::Steering;
 use crate::model::integrator::StateVector;
 use crate::model::params::InitialCondition;
+use crate::model::vector_math;
 use serde::{Deserialize, Serialize};
 
 /// Standard gravity (m/s^2).
@@ -74,22 +75,45 @@ impl StateVector for KinematicState {
 }
 
 impl KinematicAircraft {
-    /// Ground velocity (north, east) = V (cos chi, sin chi) + wind (model.md 5.1).
-    fn ground_velocity(x: &KinematicState, wind: &Wind) -> (f64, f64) {
-        (x.airspeed * x.chi.cos() + wind.north, x.airspeed * x.chi.sin() + wind.east)
+    /// Ground velocity (north, east) = V (cos chi, sin chi) + wind (model.md 5.1), from
+    /// `(sin chi, cos chi)`.
+    fn ground_velocity(x: &KinematicState, (sin, cos): (f64, f64), wind: &Wind) -> (f64, f64) {
+        (x.airspeed * cos + wind.north, x.airspeed * sin + wind.east)
     }
 
-    /// Heading rate: first-order tracking of the commanded air-relative heading plus its rate
-    /// feed-forward (along the orbit, and from this model's own airspeed rate), bank-angle limited.
-    /// The heading error wrap(psi_c - chi) is the angle from the heading's unit vector
-    /// (cos chi, sin chi) to the commanded air velocity: atan2 of their cross and dot products.
-    fn heading_rate(&self, x: &KinematicState, cmd: &Commands) -> f64 {
+    /// The heading error wrap(psi_c - chi) as the angle from the heading's unit vector
+    /// (cos chi, sin chi) to the commanded air velocity: atan2 of their cross and dot products,
+    /// returned as (cross, dot) for the caller's arctangent.
+    fn heading_error_vector((sin, cos): (f64, f64), cmd: &Commands) -> (f64, f64) {
+        let (an, ae) = cmd.air_velocity;
+        (cos * ae - sin * an, cos * an + sin * ae)
+    }
+
+    /// Heading rate for the heading error `error`: first-order tracking of the commanded
+    /// air-relative heading plus its rate feed-forward (along the orbit, and from this model's
+    /// own airspeed rate), bank-angle limited.
+    fn turn_rate(&self, x: &KinematicState, cmd: &Commands, error: f64) -> f64 {
         let limit = GRAVITY * self.tan_max_roll / x.airspeed.max(1.0); // chi_dot = g tan(phi)/V
         let feed_forward = cmd.heading_per_airspeed * self.airspeed_rate(x, cmd);
-        let (sin, cos) = x.chi.sin_cos();
-        let (an, ae) = cmd.air_velocity;
-        let error = (cos * ae - sin * an).atan2(cos * an + sin * ae);
         (self.b_heading * error + cmd.heading_rate + feed_forward).clamp(-limit, limit)
+    }
+
+    /// [`Self::turn_rate`] of the state's own heading error.
+    fn heading_rate(&self, x: &KinematicState, cmd: &Commands) -> f64 {
+        let (cross, dot) = Self::heading_error_vector(vector_math::sin_cos(x.chi), cmd);
+        self.turn_rate(x, cmd, vector_math::atan2(cross, dot))
+    }
+
+    /// The state's rate given sin/cos of its heading and its heading error.
+    fn rate(&self, x: &KinematicState, cmd: &Commands, wind: &Wind, sin_cos: (f64, f64), error: f64) -> KinematicState {
+        let (vn, ve) = Self::ground_velocity(x, sin_cos, wind);
+        KinematicState {
+            north: vn,                                     // n' = V cos chi + w_n
+            east: ve,                                      // e' = V sin chi + w_e
+            altitude: self.climb_rate(x, cmd) - wind.down, // h' = -p_d'
+            airspeed: self.airspeed_rate(x, cmd),          // V' = b_Va (V_c - V)
+            chi: self.turn_rate(x, cmd, error),
+        }
     }
 
     /// V' = b_Va (V_c - V).
@@ -111,18 +135,44 @@ impl Aircraft for KinematicAircraft {
     }
 
     fn derivative(&self, x: &KinematicState, cmd: &Commands, wind: &Wind, _noise: &GustNoise) -> KinematicState {
-        let (vn, ve) = Self::ground_velocity(x, wind);
-        KinematicState {
-            north: vn,                                     // n' = V cos chi + w_n
-            east: ve,                                      // e' = V sin chi + w_e
-            altitude: self.climb_rate(x, cmd) - wind.down, // h' = -p_d'
-            airspeed: self.airspeed_rate(x, cmd),          // V' = b_Va (V_c - V)
-            chi: self.heading_rate(x, cmd),
+        let sin_cos = vector_math::sin_cos(x.chi);
+        let (cross, dot) = Self::heading_error_vector(sin_cos, cmd);
+        self.rate(x, cmd, wind, sin_cos, vector_math::atan2(cross, dot))
+    }
+
+    /// The sine/cosine of every heading and the arctangent of every heading error in lanes
+    /// (`vector_math`: the same values as `derivative`'s, bit for bit); the rest UAV by UAV.
+    #[allow(clippy::too_many_arguments)] // the trait's signature
+    fn derivatives(
+        &self,
+        xs: &[KinematicState],
+        cmds: &[Commands],
+        wind: &Wind,
+        _noise: &[GustNoise],
+        alive: &[bool],
+        lanes: &mut Lanes,
+        out: &mut Vec<KinematicState>,
+    ) {
+        let Lanes { a: chi, b: sin, c: cos, d: cross, e: dot, f: error } = lanes;
+        chi.clear();
+        chi.extend(xs.iter().map(|x| x.chi));
+        vector_math::sin_cos_into(chi, sin, cos);
+        cross.clear();
+        dot.clear();
+        for (i, cmd) in cmds.iter().enumerate() {
+            let (c, d) = Self::heading_error_vector((sin[i], cos[i]), cmd);
+            cross.push(c);
+            dot.push(d);
         }
+        vector_math::atan2_into(cross, dot, error);
+        out.clear();
+        out.extend(xs.iter().enumerate().map(|(i, x)| {
+            if alive[i] { self.rate(x, &cmds[i], wind, (sin[i], cos[i]), error[i]) } else { x.add_scaled(-1.0, x) }
+        }));
     }
 
     fn kinematics(&self, x: &KinematicState, wind: &Wind) -> Kinematics {
-        let (vn, ve) = Self::ground_velocity(x, wind);
+        let (vn, ve) = Self::ground_velocity(x, vector_math::sin_cos(x.chi), wind);
         Kinematics { course: ve.atan2(vn), groundspeed: vn.hypot(ve), ..self.stage_kinematics(x, wind) }
     }
 

@@ -52,6 +52,18 @@ impl Commands {
     }
 }
 
+/// Scratch lanes of an aircraft model's batched stage (`Aircraft::derivatives`): a few vectors
+/// of one value per UAV, kept by the formation so that a stage allocates nothing.
+#[derive(Clone, Debug, Default)]
+pub struct Lanes {
+    pub a: Vec<f64>,
+    pub b: Vec<f64>,
+    pub c: Vec<f64>,
+    pub d: Vec<f64>,
+    pub e: Vec<f64>,
+    pub f: Vec<f64>,
+}
+
 /// Steady wind in NED (m/s): the FMU inputs `wind_north`, `wind_east`, `wind_down`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, serde::Deserialize)]
 pub struct Wind {
@@ -127,6 +139,33 @@ pub trait Aircraft: Clone + Debug + Serialize + DeserializeOwned + PartialEq {
     /// Time derivative of the state under constant commands, wind and gust-filter noise (the
     /// kinematic model ignores `noise`).
     fn derivative(&self, x: &Self::State, cmd: &Commands, wind: &Wind, noise: &GustNoise) -> Self::State;
+
+    /// `derivative` of every UAV of a stage into `out` (cleared first): `cmds[i]` and `noise[i]`
+    /// (empty: none) for UAV i, which is frozen (an exact zero rate, x - x) when not `alive[i]`.
+    /// The same values as `derivative` one by one, which the default does; a model may take its
+    /// transcendental functions over the formation in lanes (`vector_math`), with `lanes` as
+    /// scratch.
+    #[allow(clippy::too_many_arguments)] // one slice per per-UAV quantity of the stage
+    fn derivatives(
+        &self,
+        xs: &[Self::State],
+        cmds: &[Commands],
+        wind: &Wind,
+        noise: &[GustNoise],
+        alive: &[bool],
+        lanes: &mut Lanes,
+        out: &mut Vec<Self::State>,
+    ) {
+        let _ = lanes;
+        out.clear();
+        out.extend(xs.iter().enumerate().map(|(i, x)| {
+            if alive[i] {
+                self.derivative(x, &cmds[i], wind, noise.get(i).unwrap_or(&GustNoise::ZERO))
+            } else {
+                x.add_scaled(-1.0, x)
+            }
+        }));
+    }
 
     /// What the guidance and phase layers read from the state.
     fn kinematics(&self, x: &Self::State, wind: &Wind) -> Kinematics;

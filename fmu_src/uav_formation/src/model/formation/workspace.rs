@@ -4,7 +4,7 @@
 //! they are never serialized.
 
 use super::FormationState;
-use crate::model::aircraft::{GustNoise, Kinematics};
+use crate::model::aircraft::{Commands, GustNoise, Kinematics, Lanes};
 use crate::model::integrator::{Rk4Buffers, StateBuffer};
 use crate::model::phase::OrbitPosition;
 
@@ -32,6 +32,16 @@ pub(super) struct Geometry {
     pub(super) kinematics: Vec<Kinematics>,
     /// Where each aircraft is on its orbit around the target.
     pub(super) angles: Vec<OrbitPosition>,
+    /// Lanes: each aircraft's offset from the target (north, east) and its orbit angle.
+    pub(super) offset_north: Vec<f64>,
+    pub(super) offset_east: Vec<f64>,
+    pub(super) phi: Vec<f64>,
+    /// The aircraft's own lanes (`Aircraft::derivatives`).
+    pub(super) lanes: Lanes,
+    /// The commands of each alive UAV in a stage.
+    pub(super) commands: Vec<Commands>,
+    /// Each UAV is alive.
+    pub(super) alive: Vec<bool>,
 }
 
 /// Everything a step of the formation writes besides its state.
