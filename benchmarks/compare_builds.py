@@ -8,7 +8,7 @@ difference of each kind of output relative to its size (max |a - b| / max(max |a
 run), and whether
 the runs are bit-identical.
 
-    .venv/bin/python benchmarks/compare_builds.py OLD.fmu NEW.fmu [--scenario NAME ...]
+    .venv/bin/python benchmarks/compare_builds.py OLD.fmu NEW.fmu [--scenario NAME ...] [--set threads=0]
 
 Exit status 0 when every scenario is bit-identical, 1 otherwise (a difference is a result to
 read, not necessarily an error: see --bound).
@@ -55,11 +55,14 @@ def main() -> int:
     ap.add_argument("new")
     ap.add_argument("--scenario", nargs="*", choices=sorted(SCENARIOS), default=sorted(SCENARIOS))
     ap.add_argument("--bound", type=float, default=0.0, help="largest relative difference accepted (default 0: bits)")
+    ap.add_argument("--set", nargs="*", default=[], metavar="NAME=VALUE",
+                    help="start values for the NEW run only, e.g. threads=0 (OLD and NEW may be the same FMU)")
     args = ap.parse_args()
+    extra = {k: float(v) if "." in v else int(v) for k, v in (item.split("=", 1) for item in args.set)}
     worst = 0.0
     for name in args.scenario:
         start, stop = SCENARIOS[name]
-        a, b = run(args.old, start, stop), run(args.new, start, stop)
+        a, b = run(args.old, start, stop), run(args.new, {**start, **extra}, stop)
         names = [n for n in a.dtype.names if n != "time"]
         diffs = {}
         for n in names:

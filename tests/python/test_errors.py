@@ -29,6 +29,7 @@ INVALID_PARAMETERS = [
     ("sigmoid", 0),
     ("gusts", 3),
     ("gust_seed", -1),  # gust_seed >= 0
+    ("threads", -1),  # threads >= 0
     ("V0", math.nan),  # non-finite Real parameter
 ]
 

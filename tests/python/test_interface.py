@@ -111,6 +111,7 @@ PARAMETERS = {
     "step_size": ("Real", "s", 0.01),
     "gusts": ("Integer", None, 0),
     "gust_seed": ("Integer", None, 1),
+    "threads": ("Integer", None, 1),
     "max_internal_steps": ("Integer", None, 1_000_000),
 }
 for _k in range(1, N_UAVS + 1):

@@ -188,6 +188,9 @@ pub fn variables(n: usize) -> Vec<Var> {
         Var::parameter("gust_seed", Fixed, Acc::integer(|s, _| s.params.gust_seed, |s, _, x| s.params.gust_seed = x))
             .rule(Rule::NonNegative)
             .describe("Seed of the gusts' white noise (>= 0): the same seed and parameters give the same run"),
+        Var::parameter("threads", Fixed, Acc::integer(|s, _| s.params.threads, |s, _, x| s.params.threads = x))
+            .rule(Rule::NonNegative)
+            .describe("Threads sharing the UAVs of each step (0 = one per core); any number gives the same results"),
         // ----- inputs -----------------------------------------------------------------------
         input!("target_north", METRE, "North position of the orbit centre (target)", target_north),
         input!("target_east", METRE, "East position of the orbit centre (target)", target_east),
@@ -313,8 +316,8 @@ mod tests {
             table.check().expect("conventions");
             assert_eq!(
                 table.count() as usize,
-                32 + 44 * n,
-                "32 scalars and 44 rows per UAV (28, 7 states, 7 derivatives, 2 event indicators)"
+                33 + 44 * n,
+                "33 scalars and 44 rows per UAV (28, 7 states, 7 derivatives, 2 event indicators)"
             );
             for v in table.iter() {
                 assert_eq!(table.resolve(v.vr).map(|r| r.name()), Some(v.name()), "resolve inverts iter");

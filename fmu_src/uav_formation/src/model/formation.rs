@@ -1,24 +1,26 @@
 //! The formation: N aircraft, their phase coordination, the loss events and the adaptation law,
 //! advanced by fixed-step RK4 that lands exactly on every event (model.md sections 1-5).
 
-use super::aircraft::{Aircraft, Commands, GustNoise, Kinematics};
+use super::aircraft::{Aircraft, GustNoise, Kinematics};
 use super::environment::Environment;
 use super::error::FormationError;
 use super::guidance::{OrbitCommand, orbit_commands};
 use super::integrator::{StateVector, rk4_step_in_place};
 use super::outputs::{FormationOutputs, UavOutputs};
 use super::params::{AdaptationMode, FormationParams, Topology};
-use super::phase::{Coordination, DesiredCopies, OrbitPosition, adaptation_rate, coordinate, orbit_position_of};
+use super::phase::{Coordination, DesiredCopies, OrbitPosition, coordinate};
 use super::topology::{Neighbours, neighbours};
-use super::vector_math::atan2_into;
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
 mod exchange;
+mod pool;
+mod stage;
 mod workspace;
 pub use exchange::STATES_PER_UAV;
+use pool::Pool;
 use workspace::{Geometry, Workspace};
 
 impl StateVector for DesiredCopies {
@@ -95,6 +97,9 @@ pub struct Formation<A: Aircraft> {
     /// Scratch buffers of the RK4 stages (no state: `workspace.rs`).
     #[serde(skip)]
     workspace: Workspace<A::State>,
+    /// The threads of the `threads` parameter (none for one thread; no state: `pool.rs`).
+    #[serde(skip)]
+    pool: Pool,
 }
 
 /// Something that happened in a step, for the FMU's `logEvents` category; times are model
@@ -138,6 +143,7 @@ impl<A: Aircraft> Formation<A> {
             gust_rng,
             branches: None,
             workspace: Workspace::default(),
+            pool: Pool::default(),
         };
         f.fire_due_events(&mut Vec::new());
         f.update_outputs();
@@ -244,6 +250,7 @@ impl<A: Aircraft> Formation<A> {
         self.step_start = self.time;
         let mut events = Vec::new();
         let h = self.params.step_size;
+        self.pool.start(self.params.threads);
         // Taken out for the loop, so that the right-hand side can borrow the formation.
         let mut ws = std::mem::take(&mut self.workspace);
         while self.time < t_end {
@@ -342,29 +349,6 @@ impl<A: Aircraft> Formation<A> {
         }
     }
 
-    /// Orbit angle and distance of every aircraft (lost ones frozen where they were lost) at time
-    /// `t`, around the target extrapolated from the step's start to `t`, written into `geometry`.
-    fn orbit_angles(&self, t: f64, x: &FormationState<A::State>, geometry: &mut Geometry) {
-        let wind = &self.environment.wind;
-        let Geometry { kinematics, angles, offset_north, offset_east, phi, .. } = geometry;
-        kinematics.clear();
-        kinematics.extend(x.aircraft.iter().map(|s| self.aircraft.stage_kinematics(s, wind)));
-        let (tn, te) = self.environment.target_at(t - self.step_start);
-        offset_north.clear();
-        offset_north.extend(kinematics.iter().map(|k| k.north - tn));
-        offset_east.clear();
-        offset_east.extend(kinematics.iter().map(|k| k.east - te));
-        atan2_into(offset_east, offset_north, phi);
-        angles.clear();
-        angles.extend(
-            offset_north
-                .iter()
-                .zip(offset_east.iter())
-                .zip(phi.iter())
-                .map(|((&n, &e), &p)| orbit_position_of((n, e), p)),
-        );
-    }
-
     fn coordination(&self, i: usize, angles: &[OrbitPosition], copies: &DesiredCopies) -> Coordination {
         let nb = self.neighbours[i];
         let phi = |j: usize| angles[j].phi;
@@ -387,47 +371,6 @@ impl<A: Aircraft> Formation<A> {
         let mut rate = FormationState::default();
         self.derivative_into(t, x, noise, &mut Geometry::default(), &mut rate);
         rate
-    }
-
-    /// [`Self::derivative`] written into `rate`, with the stage's geometry in `geometry`: no
-    /// allocation once both have the formation's size.
-    fn derivative_into(
-        &self,
-        t: f64,
-        x: &FormationState<A::State>,
-        noise: &[GustNoise],
-        geometry: &mut Geometry,
-        rate: &mut FormationState<A::State>,
-    ) {
-        self.orbit_angles(t, x, geometry);
-        let Geometry { kinematics: kin, angles, lanes, commands, alive, .. } = geometry;
-        let adapt = self.adaptation_on();
-        let wind = &self.environment.wind;
-        let FormationState { aircraft, copies } = rate;
-        copies.clear();
-        commands.clear();
-        alive.clear();
-        let frozen = DesiredCopies { next: 0.0, prev: 0.0 };
-        for (i, d) in x.copies.iter().enumerate() {
-            let is_alive = self.status[i].alive;
-            alive.push(is_alive);
-            if !is_alive {
-                commands.push(Commands::level(0.0, 0.0, 0.0)); // not read: the UAV is frozen
-                copies.push(frozen);
-                continue;
-            }
-            let c = self.coordination(i, angles, d);
-            commands.push(self.commands(&kin[i], &angles[i], &c).commands);
-            copies.push(if adapt {
-                DesiredCopies {
-                    next: c.error_next.map_or(0.0, |e| adaptation_rate(&self.params, e)),
-                    prev: c.error_prev.map_or(0.0, |e| adaptation_rate(&self.params, e)),
-                }
-            } else {
-                frozen
-            });
-        }
-        self.aircraft.derivatives(&x.aircraft, commands, wind, noise, alive, lanes, aircraft);
     }
 
     /// The outputs at the current time, and the unorbitable flags (checked at every

@@ -302,3 +302,54 @@ fn check_refuses_each_inconsistency() {
     (g.time, g.step_start, g.start_time) = (0.0, 0.0, -50.0);
     assert_eq!(g.check(&p), Ok(()), "time 0 and a negative start time are fine");
 }
+
+/// The bits of a formation's whole state and outputs.
+fn fingerprint<A: Aircraft>(f: &Formation<A>) -> Vec<u64> {
+    let state = postcard::to_allocvec(f.state()).expect("a state serializes");
+    let outputs = f.outputs().uavs.iter().flat_map(|u| {
+        [
+            u.aircraft.motion.north,
+            u.aircraft.motion.east,
+            u.aircraft.motion.airspeed,
+            u.aircraft.roll,
+            u.phase,
+            u.speed_cmd,
+        ]
+    });
+    state.into_iter().map(u64::from).chain(outputs.map(f64::to_bits)).collect()
+}
+
+/// Any number of threads gives the same bits (stage.rs): the formation is split into ranges of
+/// UAVs whose numbers do not depend on the split. 1030 UAVs (ranges of 256 and a short last one,
+/// not a multiple of the lane width), with a loss and re-linking mid-run, on 2, 3 and all cores
+/// against one; the 6-DOF with moderate gusts too (its default, one by one `derivatives`).
+#[test]
+fn threads_give_the_same_bits() {
+    let run = |threads: i32, model: UavModelKind, n: usize, t_end: f64| -> Vec<u64> {
+        let p = FormationParams {
+            threads,
+            uav_model: model,
+            lost_uav: 7,
+            loss_time: 0.35,
+            gusts: crate::model::params::GustIntensity::Moderate,
+            ..FormationParams::defaults(n)
+        };
+        let env = Environment { wind: Wind { north: 1.0, east: -0.5, down: 0.0 }, ..Environment::default() };
+        let mut sim = crate::model::simulation::Simulation::new(p, env, 0.0).expect("builds");
+        let mut t = 0.0;
+        while t < t_end {
+            t += 0.1;
+            sim.advance(t, env);
+        }
+        match &sim {
+            crate::model::simulation::Simulation::Kinematic(f) => fingerprint(f),
+            crate::model::simulation::Simulation::SixDof(f) => fingerprint(f),
+        }
+    };
+    let one = run(1, UavModelKind::Kinematic, 1030, 1.0);
+    for threads in [2, 3, 0] {
+        assert!(run(threads, UavModelKind::Kinematic, 1030, 1.0) == one, "kinematic, {threads} threads");
+    }
+    let one = run(1, UavModelKind::SixDof, 600, 0.5);
+    assert!(run(2, UavModelKind::SixDof, 600, 0.5) == one, "six_dof, 2 threads");
+}

@@ -154,6 +154,9 @@ pub struct FormationParams {
     pub gusts: GustIntensity,
     /// Seed of the gusts' white-noise generator (>= 0): same seed, same gusts.
     pub gust_seed: i32,
+    /// Threads that share the UAVs of each RK4 stage (0 = one per core; default 1). The
+    /// results are the same bits with any number (docs/performance.md).
+    pub threads: i32,
     pub initial: Vec<InitialCondition>,
 }
 
@@ -183,6 +186,7 @@ impl FormationParams {
             step_size: 0.01,
             gusts: GustIntensity::Off,
             gust_seed: 1,
+            threads: 1,
             initial: (0..n)
                 .map(|i| InitialCondition {
                     north: -250.0,

@@ -23,7 +23,7 @@ pub fn orbit_angle(north: f64, east: f64, target: (f64, f64)) -> (f64, f64) {
 }
 
 /// Where an aircraft is on its orbit around the target.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct OrbitPosition {
     /// Orbit angle phi (rad), as `orbit_angle`.
     pub phi: f64,

@@ -151,7 +151,7 @@ impl Aircraft for KinematicAircraft {
         _noise: &[GustNoise],
         alive: &[bool],
         lanes: &mut Lanes,
-        out: &mut Vec<KinematicState>,
+        out: &mut [KinematicState],
     ) {
         let Lanes { a: chi, b: sin, c: cos, d: cross, e: dot, f: error } = lanes;
         chi.clear();
@@ -165,10 +165,10 @@ impl Aircraft for KinematicAircraft {
             dot.push(d);
         }
         vector_math::atan2_into(cross, dot, error);
-        out.clear();
-        out.extend(xs.iter().enumerate().map(|(i, x)| {
-            if alive[i] { self.rate(x, &cmds[i], wind, (sin[i], cos[i]), error[i]) } else { x.add_scaled(-1.0, x) }
-        }));
+        for (i, (x, out)) in xs.iter().zip(out).enumerate() {
+            *out =
+                if alive[i] { self.rate(x, &cmds[i], wind, (sin[i], cos[i]), error[i]) } else { x.add_scaled(-1.0, x) };
+        }
     }
 
     fn kinematics(&self, x: &KinematicState, wind: &Wind) -> Kinematics {

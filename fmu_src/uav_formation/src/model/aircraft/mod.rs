@@ -119,8 +119,8 @@ pub struct AircraftReport {
 }
 
 /// An aircraft model with its own named continuous state (including autopilot integrators).
-pub trait Aircraft: Clone + Debug + Serialize + DeserializeOwned + PartialEq {
-    type State: StateVector + Debug + PartialEq + Serialize + DeserializeOwned;
+pub trait Aircraft: Clone + Debug + Serialize + DeserializeOwned + PartialEq + Sync {
+    type State: StateVector + Debug + PartialEq + Serialize + DeserializeOwned + Send + Sync;
 
     /// The commanded direction this aircraft flies: the guidance computes only that one in the
     /// RK4 stages.
@@ -140,7 +140,7 @@ pub trait Aircraft: Clone + Debug + Serialize + DeserializeOwned + PartialEq {
     /// kinematic model ignores `noise`).
     fn derivative(&self, x: &Self::State, cmd: &Commands, wind: &Wind, noise: &GustNoise) -> Self::State;
 
-    /// `derivative` of every UAV of a stage into `out` (cleared first): `cmds[i]` and `noise[i]`
+    /// `derivative` of every UAV of a stage into `out[i]`: `cmds[i]` and `noise[i]`
     /// (empty: none) for UAV i, which is frozen (an exact zero rate, x - x) when not `alive[i]`.
     /// The same values as `derivative` one by one, which the default does; a model may take its
     /// transcendental functions over the formation in lanes (`vector_math`), with `lanes` as
@@ -154,17 +154,16 @@ pub trait Aircraft: Clone + Debug + Serialize + DeserializeOwned + PartialEq {
         noise: &[GustNoise],
         alive: &[bool],
         lanes: &mut Lanes,
-        out: &mut Vec<Self::State>,
+        out: &mut [Self::State],
     ) {
         let _ = lanes;
-        out.clear();
-        out.extend(xs.iter().enumerate().map(|(i, x)| {
-            if alive[i] {
+        for (i, (x, out)) in xs.iter().zip(out).enumerate() {
+            *out = if alive[i] {
                 self.derivative(x, &cmds[i], wind, noise.get(i).unwrap_or(&GustNoise::ZERO))
             } else {
                 x.add_scaled(-1.0, x)
-            }
-        }));
+            };
+        }
     }
 
     /// What the guidance and phase layers read from the state.

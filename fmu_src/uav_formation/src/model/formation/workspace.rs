@@ -25,23 +25,31 @@ impl<S: crate::model::integrator::StateVector> StateBuffer for FormationState<S>
     }
 }
 
-/// Per-stage quantities of every UAV, written by `Formation::orbit_angles`.
+/// Per-stage quantities of every UAV, written by `Formation::orbit_angles` and
+/// `Formation::derivative_into` (`stage.rs`).
 #[derive(Debug, Default)]
 pub(super) struct Geometry {
     /// What the guidance reads from each aircraft's state.
     pub(super) kinematics: Vec<Kinematics>,
     /// Where each aircraft is on its orbit around the target.
     pub(super) angles: Vec<OrbitPosition>,
-    /// Lanes: each aircraft's offset from the target (north, east) and its orbit angle.
-    pub(super) offset_north: Vec<f64>,
-    pub(super) offset_east: Vec<f64>,
-    pub(super) phi: Vec<f64>,
-    /// The aircraft's own lanes (`Aircraft::derivatives`).
-    pub(super) lanes: Lanes,
-    /// The commands of each alive UAV in a stage.
+    /// The commands of each UAV in a stage (a placeholder for a lost one).
     pub(super) commands: Vec<Commands>,
     /// Each UAV is alive.
     pub(super) alive: Vec<bool>,
+    /// Lanes of one range of UAVs each (`stage.rs`).
+    pub(super) lanes: Vec<Lanes>,
+}
+
+impl Geometry {
+    /// Sized for `n` UAVs in ranges of `chunk` (no allocation when it already is).
+    pub(super) fn size(&mut self, n: usize, chunk: usize) {
+        self.kinematics.resize(n, Kinematics::default());
+        self.angles.resize(n, OrbitPosition::default());
+        self.commands.resize(n, Commands::level(0.0, 0.0, 0.0));
+        self.alive.resize(n, false);
+        self.lanes.resize_with(n.div_ceil(chunk.max(1)), Lanes::default);
+    }
 }
 
 /// Everything a step of the formation writes besides its state.

@@ -1,0 +1,50 @@
+//! The formation's threads (the `threads` parameter): a rayon pool of its own per formation
+//! (no global pool), started on the first step that asks for more than one thread. It holds no
+//! state of the run: a clone (an FMU state) shares it, equality ignores it, it is never
+//! serialized (a restored run starts its own on its next step), and a pool that cannot be started
+//! leaves the formation on one thread, which gives the same results.
+
+use rayon::{ThreadPool, ThreadPoolBuilder};
+use std::sync::Arc;
+
+#[derive(Clone, Default)]
+pub(super) struct Pool {
+    /// The thread count asked for when the pool was started, and the pool (`None` on one thread).
+    started: Option<(i32, Option<Arc<ThreadPool>>)>,
+}
+
+impl Pool {
+    /// Starts the pool for `threads` (0 = one per core, 1 = none) unless it runs for it already.
+    pub(super) fn start(&mut self, threads: i32) {
+        if self.started.as_ref().is_some_and(|(asked, _)| *asked == threads) {
+            return;
+        }
+        let count = match threads {
+            0 => std::thread::available_parallelism().map_or(1, usize::from),
+            n => usize::try_from(n).unwrap_or(1),
+        };
+        let pool = (count > 1)
+            .then(|| ThreadPoolBuilder::new().num_threads(count).thread_name(|k| format!("uav-formation-{k}")).build())
+            .and_then(Result::ok)
+            .map(Arc::new);
+        self.started = Some((threads, pool));
+    }
+
+    /// The pool, when the formation runs on more than one thread.
+    pub(super) fn get(&self) -> Option<&ThreadPool> {
+        self.started.as_ref().and_then(|(_, pool)| pool.as_deref())
+    }
+}
+
+impl PartialEq for Pool {
+    /// Always equal: the threads are not part of a formation's value.
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl std::fmt::Debug for Pool {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Pool({:?} threads)", self.get().map_or(1, ThreadPool::current_num_threads))
+    }
+}
