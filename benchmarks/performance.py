@@ -8,6 +8,8 @@ One run of this script measures, side by side on the same machine:
 - the per-call floors: MovingTarget standing still (the same FMI layer with a model that does
   nothing per step) and `floor_fmu.c`, a C library whose doStep only advances its time (fmpy's
   own cost per call);
+- the kinematic loop at the largest N with `threads` = 1 and 0 (one per core), and whether both
+  end with the same bits;
 - a 900 s kinematic 4-UAV run three ways: the bare doStep loop, one point of examples/sweep.py
   (the Dask sweep's task) and fmpy's simulate_fmu;
 - with --callgrind, valgrind's instruction counts per UAV-step at N = 64 (the C loop
@@ -102,12 +104,31 @@ class Loop:
         self.s.freeInstance()
 
 
-def fmu_loop(fmu: Path, model: str):
+def fmu_loop(fmu: Path, model: str, threads: int | None = None):
     md = read_model_description(str(fmu))
     vr = {v.name: v.valueReference for v in md.modelVariables}
     codes = choice_codes(fmu)
-    return Loop(fmpy.extract(str(fmu)), md.guid, md.coSimulation.modelIdentifier,
-                {vr["uav_model"]: codes["uav_model"][model]})
+    settings = {vr["uav_model"]: codes["uav_model"][model]}
+    if threads is not None:
+        settings[vr["threads"]] = threads
+    return Loop(fmpy.extract(str(fmu)), md.guid, md.coSimulation.modelIdentifier, settings)
+
+
+def threads_speedup(fmu: Path, repeat: int):
+    """Kinematic doStep loop of `fmu` with threads = 1 and threads = 0 (one per core): the ns per
+    UAV-step of each (medians of `repeat`) and whether both runs end with the same bits."""
+    md = read_model_description(str(fmu))
+    n = sum(1 for v in md.modelVariables if v.name.endswith(".north0"))
+    outputs = [v.valueReference for v in md.modelVariables if v.causality == "output" and v.type == "Real"]
+    steps = max(1, TARGET_UAV_STEPS["kinematic"] // (INTERNAL * n))
+    result, finals = {}, {}
+    for threads in (1, 0):
+        loop = fmu_loop(fmu, "kinematic", threads)
+        result[threads], _ = median_ns_per_uav_step(loop, n, steps, repeat)
+        finals[threads] = loop.s.getReal(outputs)
+        loop.close()
+    same = all(a == b or (a != a and b != b) for a, b in zip(finals[1], finals[0]))
+    return result[1], result[0], same
 
 
 def median_ns_per_uav_step(loop, n, steps, repeat):
@@ -212,6 +233,7 @@ def main():
     floor_ns = per_call_ns(floor, 50_000, args.repeat)
     floor.close()
     sweep_times = sweep_overhead(ROOT / "target" / "fmu" / "UavFormation.fmu", args.repeat)
+    threads = threads_speedup(fmus[max(args.sizes)], args.repeat)
     instructions = {}
     if args.callgrind:
         fmu64 = fmus.get(64) or build(64, args.rebuild)
@@ -227,6 +249,10 @@ def main():
     for row in rows:
         print(f"{row['N']:>6} " + " ".join(f"{row[k]:>18.1f}" for k in keys))
     print(f"per doStep call: MovingTarget (standing; the FMI layer) {layer_ns:.0f} ns, C floor FMU {floor_ns:.0f} ns")
+    one, all_cores, same = threads
+    print(f"N = {max(args.sizes)}, kinematic: threads = 1 {one:.1f} ns, threads = 0 ({os.cpu_count()} cores) "
+          f"{all_cores:.1f} ns per UAV-step: {one / all_cores:.2f}x; final outputs "
+          f"{'bit-identical' if same else 'DIFFER'}")
     bare, point, full = sweep_times
     print(f"a 900 s kinematic 4-UAV run: bare doStep loop {bare:.3f} s, sweep point {point:.3f} s "
           f"({point / bare:.2f}x), fmpy simulate_fmu {full:.3f} s ({full / bare:.2f}x)")
