@@ -38,8 +38,10 @@ pub struct WindTriangle {
     pub s: f64,
     /// Course over ground minus chi_rel: the direction of v + s u relative to u (rad).
     pub course_offset: f64,
-    /// Air-relative heading minus chi_rel: the direction of a + s u relative to u (rad).
-    pub heading_offset: f64,
+    /// R = sqrt(V^2 - b'^2) and b' = cross(u, a): the air-relative velocity a + s u has the
+    /// components (R, b') along and across u (its direction is `heading_offset`).
+    pub r: f64,
+    pub b_perp: f64,
     /// The air-relative velocity a + s u (north, east; m/s, magnitude V): the commanded heading
     /// psi_c as a vector, R u + b' u_perp.
     pub air_velocity: (f64, f64),
@@ -55,6 +57,12 @@ pub struct WindTriangle {
 }
 
 impl WindTriangle {
+    /// Air-relative heading minus chi_rel: the direction of a + s u relative to u (rad), computed
+    /// on demand (no aircraft needs the angle: the kinematic one takes `air_velocity`).
+    pub fn heading_offset(&self) -> f64 {
+        self.b_perp.atan2(self.r)
+    }
+
     /// Solves the triangle for relative direction `chi_rel`, target velocity `target_velocity`
     /// and horizontal wind `wind` (north, east), at horizontal airspeed `airspeed`.
     ///
@@ -102,7 +110,8 @@ impl WindTriangle {
             return WindTriangle {
                 s,
                 course_offset: nan,
-                heading_offset: nan,
+                r,
+                b_perp,
                 air_velocity,
                 course_gain: nan,
                 heading_gain,
@@ -122,7 +131,8 @@ impl WindTriangle {
         WindTriangle {
             s,
             course_offset: across.atan2(along),
-            heading_offset: b_perp.atan2(r),
+            r,
+            b_perp,
             air_velocity,
             course_gain,
             heading_gain,
@@ -245,7 +255,7 @@ mod tests {
                 let ground = (air.0 + w.0, air.1 + w.1);
                 assert!(t.s > 0.0, "s {} for {vt:?} {w:?} {v}", t.s);
                 assert!((air.0.hypot(air.1) - v).abs() < 1e-12);
-                assert!(wrap(air.1.atan2(air.0) - chi - t.heading_offset).abs() < 1e-12);
+                assert!(wrap(air.1.atan2(air.0) - chi - t.heading_offset()).abs() < 1e-12);
                 assert!(wrap(ground.1.atan2(ground.0) - chi - t.course_offset).abs() < 1e-12);
                 assert_eq!(t.saturated, raw.0.hypot(raw.1) > ORBITABLE_FRACTION * v);
             }
@@ -264,7 +274,7 @@ mod tests {
                 let t = WindTriangle::solve(chi, vt, w, v);
                 let (p, m) = (WindTriangle::solve(chi + h, vt, w, v), WindTriangle::solve(chi - h, vt, w, v));
                 let course = (2.0 * h + wrap(p.course_offset - m.course_offset)) / (2.0 * h);
-                let heading = (2.0 * h + wrap(p.heading_offset - m.heading_offset)) / (2.0 * h);
+                let heading = (2.0 * h + wrap(p.heading_offset() - m.heading_offset())) / (2.0 * h);
                 assert!((course - t.course_gain).abs() < 1e-8, "course {course} vs {} at {chi}", t.course_gain);
                 assert!((heading - t.heading_gain).abs() < 1e-8, "heading {heading} vs {}", t.heading_gain);
                 // ds/dchi_rel = -b' s / R = -b' heading_gain, b' = cross(u, a).
@@ -286,7 +296,7 @@ mod tests {
                 let chi = f64::from(k) * TAU / 72.0 - 3.0;
                 let t = WindTriangle::solve(chi, vt, w, v);
                 let (p, m) = (WindTriangle::solve(chi, vt, w, v + h), WindTriangle::solve(chi, vt, w, v - h));
-                let d = wrap(p.heading_offset - m.heading_offset) / (2.0 * h);
+                let d = wrap(p.heading_offset() - m.heading_offset()) / (2.0 * h);
                 assert!((d - t.heading_per_airspeed).abs() < 1e-8, "{d} vs {}", t.heading_per_airspeed);
             }
         }
@@ -301,7 +311,7 @@ mod tests {
             let chi = f64::from(k) * TAU / 72.0 - 3.0;
             let t = WindTriangle::solve(chi, (0.0, 0.0), (0.0, 0.0), 12.3);
             assert_eq!((t.s, t.course_gain, t.heading_gain, t.heading_per_airspeed), (12.3, 1.0, 1.0, 0.0));
-            assert_eq!((t.course_offset, t.heading_offset), (0.0, 0.0));
+            assert_eq!((t.course_offset, t.heading_offset()), (0.0, 0.0));
             assert!(!t.saturated);
         }
     }
@@ -347,7 +357,7 @@ mod tests {
                 let t = WindTriangle::solve(chi, vt, w, 0.0);
                 assert_eq!(t.saturated, saturated);
                 assert_eq!((t.s, t.heading_gain, t.heading_per_airspeed, t.course_gain), (0.0, 1.0, 0.0, 0.0), "{t:?}");
-                assert!(t.course_offset.is_finite() && t.heading_offset.is_finite(), "{t:?}");
+                assert!(t.course_offset.is_finite() && t.heading_offset().is_finite(), "{t:?}");
             }
         }
     }
@@ -363,7 +373,7 @@ mod tests {
         for v in [10.0, 12.0] {
             let t = WindTriangle::solve(0.0, (-0.5 * v, 0.0), (-v, 0.0), v);
             assert!(!t.saturated);
-            assert_eq!((t.s, t.heading_offset, t.heading_gain), (0.5 * v, 0.0, 0.5));
+            assert_eq!((t.s, t.heading_offset(), t.heading_gain), (0.5 * v, 0.0, 0.5));
             assert_eq!(t.course_gain, 0.0, "{t:?}");
             assert!(t.course_offset.is_finite());
         }
@@ -417,7 +427,7 @@ mod tests {
                     // The commands themselves: the triangle's directions about chi_rel, and the
                     // air velocity of magnitude V.
                     assert!(wrap(c.course - chi_rel - tri.course_offset).abs() < 1e-12);
-                    assert!(wrap(heading(&c) - chi_rel - tri.heading_offset).abs() < 1e-12);
+                    assert!(wrap(heading(&c) - chi_rel - tri.heading_offset()).abs() < 1e-12);
                     assert!((c.air_velocity.0.hypot(c.air_velocity.1) - v).abs() < 1e-12);
                 }
             }

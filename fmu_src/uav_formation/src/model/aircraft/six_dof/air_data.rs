@@ -1,7 +1,7 @@
 //! Air-relative velocity, airspeed, angle of attack and sideslip (Beard & McLain section 2.3 and
 //! 4.4: the wind triangle, eqs. 2.8 and 4.20 form).
 
-use super::rigid_body::RigidBodyState;
+use super::rigid_body::{Frame, RigidBodyState};
 use nalgebra::Vector3;
 
 /// What the aerodynamics sees.
@@ -21,8 +21,23 @@ impl AirData {
     /// From the body state, the steady wind in NED and a gust already in the body frame:
     /// V_r^b = V_g^b - (R_v^b w_s + w_g) (section 4.4).
     pub fn new(x: &RigidBodyState, wind_ned: &Vector3<f64>, gust_body: &Vector3<f64>) -> Self {
-        let wind_body = x.body_to_ned().inverse() * wind_ned + gust_body;
-        let relative = x.velocity - wind_body;
+        Self::in_frame(x, &x.frame(), wind_ned, gust_body)
+    }
+
+    /// The air-relative velocity in the body frame, V_g^b - (R_v^b w_s + w_g).
+    pub fn relative_velocity(
+        x: &RigidBodyState,
+        frame: &Frame,
+        wind_ned: &Vector3<f64>,
+        gust_body: &Vector3<f64>,
+    ) -> Vector3<f64> {
+        let wind_body = frame.rotation.inverse() * wind_ned + gust_body;
+        x.velocity - wind_body
+    }
+
+    /// [`Self::new`] with the state's own `frame`.
+    pub fn in_frame(x: &RigidBodyState, frame: &Frame, wind_ned: &Vector3<f64>, gust_body: &Vector3<f64>) -> Self {
+        let relative = Self::relative_velocity(x, frame, wind_ned, gust_body);
         let airspeed = relative.norm();
         AirData {
             relative,

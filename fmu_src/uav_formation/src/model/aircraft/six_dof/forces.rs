@@ -4,7 +4,7 @@
 
 use super::air_data::AirData;
 use super::airframe::{Airframe, ElevatorDrag};
-use super::rigid_body::{EulerAngles, ForcesMoments, RigidBodyState};
+use super::rigid_body::{EulerAngles, ForcesMoments, Frame, RigidBodyState};
 use crate::model::aircraft::kinematic::GRAVITY;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -87,10 +87,24 @@ pub fn forces_moments(
     air: &AirData,
     d: &Deflections,
 ) -> ForcesMoments {
+    forces_moments_in(a, on, x, &x.frame(), air, d)
+}
+
+/// [`forces_moments`] with the state's own `frame` (gravity from its sines and cosines: the
+/// same numbers as `gravity_force`).
+pub fn forces_moments_in(
+    a: &Airframe,
+    on: ForceSwitches,
+    x: &RigidBodyState,
+    frame: &Frame,
+    air: &AirData,
+    d: &Deflections,
+) -> ForcesMoments {
     let mut force = Vector3::zeros();
     let mut moment = Vector3::zeros();
     if on.gravity {
-        force += gravity_force(a.mass, &x.attitude);
+        let (sp, cp, st, ct) = (frame.sin_phi, frame.cos_phi, frame.sin_theta, frame.cos_theta);
+        force += a.mass * GRAVITY * Vector3::new(-st, ct * sp, ct * cp);
     }
     let va = air.airspeed;
     if on.aerodynamics && va > 1e-6 {

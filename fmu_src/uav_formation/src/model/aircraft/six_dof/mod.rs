@@ -24,7 +24,7 @@ use crate::model::params::{GustIntensity, InitialCondition};
 use air_data::AirData;
 use airframe::Airframe;
 use autopilot::{Autopilot, AutopilotOutput, AutopilotState};
-use forces::{ForceSwitches, forces_moments};
+use forces::{ForceSwitches, forces_moments_in};
 use gains::{AutopilotDesign, Gains};
 use gusts::{Dryden, GustState};
 use nalgebra::Vector3;
@@ -112,13 +112,6 @@ impl SixDofAircraft {
         AirData::new(&x.body, &wind_vector(wind), &self.gust_velocity(x))
     }
 
-    /// Horizontal air-relative velocity (north, east) in the steady wind: the guidance's wind
-    /// triangle. The gust is left out, so that it does not enter the commands directly.
-    fn horizontal_air_velocity(x: &SixDofState, wind: &Wind) -> (f64, f64) {
-        let v = x.body.ned_velocity();
-        (v.x - wind.north, v.y - wind.east)
-    }
-
     /// The autopilot's outputs at state `x`.
     pub fn autopilot_output(&self, x: &SixDofState, cmd: &Commands, wind: &Wind) -> AutopilotOutput {
         let air = self.air_data(x, wind);
@@ -156,26 +149,32 @@ impl Aircraft for SixDofAircraft {
     }
 
     fn derivative(&self, x: &SixDofState, cmd: &Commands, wind: &Wind, noise: &GustNoise) -> SixDofState {
-        let air = self.air_data(x, wind);
-        let (course, vg) = x.body.course_and_groundspeed();
+        let frame = x.body.frame();
+        let air = AirData::in_frame(&x.body, &frame, &wind_vector(wind), &self.gust_velocity(x));
+        let (course, vg) = frame.course_and_groundspeed();
         let out = self.autopilot.control(&x.body, &air, cmd, course, vg, &x.autopilot);
-        let fm = forces_moments(&self.airframe, self.forces, &x.body, &air, &out.deflections);
+        let fm = forces_moments_in(&self.airframe, self.forces, &x.body, &frame, &air, &out.deflections);
         SixDofState {
-            body: x.body.derivative(&self.mass, &fm),
+            body: x.body.derivative_in(&frame, &self.mass, &fm),
             autopilot: out.integrator_rates,
             gusts: self.gusts.map_or_else(GustState::default, |d| d.derivative(&x.gusts, noise)),
         }
     }
 
     fn kinematics(&self, x: &SixDofState, wind: &Wind) -> Kinematics {
-        let (course, groundspeed) = x.body.course_and_groundspeed();
-        let (an, ae) = Self::horizontal_air_velocity(x, wind);
+        let frame = x.body.frame();
+        let (course, groundspeed) = frame.course_and_groundspeed();
+        let v = frame.ned_velocity;
+        // Horizontal air-relative velocity in the steady wind, the guidance's wind triangle: the
+        // gust is left out, so that it does not enter the commands directly.
+        let (an, ae) = (v.x - wind.north, v.y - wind.east);
         Kinematics {
             north: x.body.position.x,
             east: x.body.position.y,
             altitude: x.body.altitude(),
             course,
-            airspeed: self.air_data(x, wind).airspeed,
+            // V_a = |V_r^b| (AirData's airspeed, without its angles of attack and sideslip).
+            airspeed: AirData::relative_velocity(&x.body, &frame, &wind_vector(wind), &self.gust_velocity(x)).norm(),
             groundspeed,
             horizontal_airspeed: an.hypot(ae),
         }

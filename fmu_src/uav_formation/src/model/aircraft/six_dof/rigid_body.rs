@@ -75,15 +75,66 @@ impl MassProperties {
     }
 }
 
+/// The attitude's sines and cosines, the body-to-NED rotation and the NED velocity of one state,
+/// computed once for everything an evaluation derives from them (air data, gravity, the
+/// kinematic equations, course and groundspeed): three sine/cosine pairs per evaluation instead
+/// of three per use. The same numbers, bit for bit, as computing them at each use.
+#[derive(Clone, Copy, Debug)]
+pub struct Frame {
+    pub sin_phi: f64,
+    pub cos_phi: f64,
+    pub sin_theta: f64,
+    pub cos_theta: f64,
+    /// R_b^v: body to vehicle (NED), R = R_z(psi) R_y(theta) R_x(phi) (eq. 2.4 transposed).
+    pub rotation: Rotation3<f64>,
+    /// (p_n', p_e', p_d') = R_b^v (u, v, w) (eq. 3.14).
+    pub ned_velocity: Vector3<f64>,
+}
+
+impl Frame {
+    /// Course over ground chi = atan2(p_e', p_n') and horizontal groundspeed.
+    pub fn course_and_groundspeed(&self) -> (f64, f64) {
+        let v = self.ned_velocity;
+        (v.y.atan2(v.x), v.x.hypot(v.y))
+    }
+}
+
 impl RigidBodyState {
+    /// The state's [`Frame`]; the rotation matrix is nalgebra's `Rotation3::from_euler_angles`
+    /// (the same products in the same order).
+    pub fn frame(&self) -> Frame {
+        let (sr, cr) = self.attitude.phi.sin_cos();
+        let (sp, cp) = self.attitude.theta.sin_cos();
+        let (sy, cy) = self.attitude.psi.sin_cos();
+        let rotation = Rotation3::from_matrix_unchecked(Matrix3::new(
+            cy * cp,
+            cy * sp * sr - sy * cr,
+            cy * sp * cr + sy * sr,
+            sy * cp,
+            sy * sp * sr + cy * cr,
+            sy * sp * cr - cy * sr,
+            -sp,
+            cp * sr,
+            cp * cr,
+        ));
+        Frame {
+            sin_phi: sr,
+            cos_phi: cr,
+            sin_theta: sp,
+            cos_theta: cp,
+            rotation,
+            ned_velocity: rotation * self.velocity,
+        }
+    }
+
     /// R_b^v: body to vehicle (NED) rotation, R = R_z(psi) R_y(theta) R_x(phi) (eq. 2.4 transposed).
     pub fn body_to_ned(&self) -> Rotation3<f64> {
-        Rotation3::from_euler_angles(self.attitude.phi, self.attitude.theta, self.attitude.psi)
+        self.frame().rotation
     }
 
     /// Inertial velocity in NED: (p_n', p_e', p_d') = R_b^v (u, v, w) (eq. 3.14).
     pub fn ned_velocity(&self) -> Vector3<f64> {
-        self.body_to_ned() * self.velocity
+        self.frame().ned_velocity
     }
 
     /// Altitude h = -p_d.
@@ -93,23 +144,26 @@ impl RigidBodyState {
 
     /// Course over ground chi = atan2(p_e', p_n') and horizontal groundspeed.
     pub fn course_and_groundspeed(&self) -> (f64, f64) {
-        let v = self.ned_velocity();
-        (v.y.atan2(v.x), v.x.hypot(v.y))
+        self.frame().course_and_groundspeed()
     }
 
     /// Time derivative of the 12 states under `fm` (eqs. 3.14-3.17).
     pub fn derivative(&self, mp: &MassProperties, fm: &ForcesMoments) -> RigidBodyState {
-        let EulerAngles { phi, theta, .. } = self.attitude;
+        self.derivative_in(&self.frame(), mp, fm)
+    }
+
+    /// [`Self::derivative`] with the state's own `frame`.
+    pub fn derivative_in(&self, frame: &Frame, mp: &MassProperties, fm: &ForcesMoments) -> RigidBodyState {
         let (u, v, w) = (self.velocity.x, self.velocity.y, self.velocity.z);
         let (p, q, r) = (self.rates.x, self.rates.y, self.rates.z);
         let (fx, fy, fz) = (fm.force.x, fm.force.y, fm.force.z);
         let (l, m, n) = (fm.moment.x, fm.moment.y, fm.moment.z);
         let g = &mp.gammas;
-        let (sp, cp) = phi.sin_cos();
-        let (st, ct) = theta.sin_cos();
+        let (sp, cp) = (frame.sin_phi, frame.cos_phi);
+        let (st, ct) = (frame.sin_theta, frame.cos_theta);
         let tt = st / ct;
         RigidBodyState {
-            position: self.ned_velocity(), // eq. 3.14
+            position: frame.ned_velocity, // eq. 3.14
             velocity: Vector3::new(
                 r * v - q * w + fx / mp.mass, // eq. 3.15: u' = r v - q w + f_x / m
                 p * w - r * u + fy / mp.mass, //           v' = p w - r u + f_y / m
