@@ -5,7 +5,9 @@ Tolerances:
 - ME vs CS, final airspeeds, 1e-6 m/s: Co-Simulation's RK4 at h = 0.01 s has a local error of
   order h^5 |V^(5)| and CVode at rtol 1e-8 one of order 1e-8 |V| = 1.2e-7 m/s; the formation
   converges to a stationary pattern (a contracting equilibrium), so the global errors stay of the
-  local ones' size instead of growing, and the two runs must agree to well below 1e-6 m/s.
+  local ones' size instead of growing, and the two runs must agree to well below 1e-6 m/s
+  (measured: 6e-11 and 3e-9 m/s). Where the run starts with hard turns, CVode's global error is a
+  larger multiple of its tolerance: see test_model_exchange_from_initial_courses_around_the_circle.
 - ME vs the analytic V* without adaptation, 1e-6 m/s: the same CVode bound plus the residual
   transient at 900 s, which the Co-Simulation run of the same case shows to be below 1e-13 m/s
   in the formation speed.
@@ -73,10 +75,17 @@ def test_model_exchange_from_initial_courses_around_the_circle(course0):
     heading behind them, where the kinematic autopilot's wrapped heading error switches at +-pi.
     That switch repels (on either side the autopilot turns away from the opposite heading), so
     CVode steps over it without an event; the run completes and agrees with Co-Simulation at
-    300 s within the same 1e-6 m/s (module docstring)."""
+    300 s.
+
+    Tolerance: these runs turn hard for the first minute, and CVode's global error, proportional
+    to its tolerance, is not bounded by it: at rtol 1e-8 it reached 1.5e-6 m/s for course0 = 0
+    (13 rtol V; measured against CVode at rtol 1e-10, which agrees with Co-Simulation to 3e-10,
+    and Co-Simulation's RK4 at h = 0.01 s agrees with h = 0.005 s to 1.1e-10). So this test runs
+    CVode at rtol 1e-10 and allows 1e-7 m/s: 1e-10 x 12 m/s x 80, six times the largest factor
+    measured."""
     start = {"uav_model": KINEMATIC, **{f"uav[{i}].course0": course0 + 0.7 * i for i in range(1, 5)}}
     kw = dict(stop_time=300.0, output_interval=0.1, start_values=start, output=OUTPUTS)
     cs = fmpy.simulate_fmu(str(ARCHIVES[2]), fmi_type="CoSimulation", **kw)
-    me = fmpy.simulate_fmu(str(ARCHIVES[2]), fmi_type="ModelExchange", solver="CVode", relative_tolerance=1e-8, **kw)
+    me = fmpy.simulate_fmu(str(ARCHIVES[2]), fmi_type="ModelExchange", solver="CVode", relative_tolerance=1e-10, **kw)
     for name in OUTPUTS[2:] + ["formation_speed"]:
-        assert abs(me[name][-1] - cs[name][-1]) < 1e-6, (name, me[name][-1], cs[name][-1])
+        assert abs(me[name][-1] - cs[name][-1]) < 1e-7, (name, me[name][-1], cs[name][-1])
