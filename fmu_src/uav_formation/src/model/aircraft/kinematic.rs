@@ -7,7 +7,7 @@
 //! chi_dot = g tan(phi) / V, eq. 9.14). Tracking the heading, not the ground course, is what the
 //! state can do exactly in wind: chi is air-relative (docs/guidance.md).
 
-use super::{Aircraft, AircraftReport, Commands, GustNoise, Kinematics, Lanes, Wind};
+use super::{Aircraft, AircraftReport, Commands, GustNoise, Kinematics, Lanes, Stage, Wind};
 use crate::model::angles::wrap;
 use crate::model::guidance::Steering;
 use crate::model::integrator::StateVector;
@@ -142,32 +142,25 @@ impl Aircraft for KinematicAircraft {
 
     /// The sine/cosine of every heading and the arctangent of every heading error in lanes
     /// (`vector_math`: the same values as `derivative`'s, bit for bit); the rest UAV by UAV.
-    #[allow(clippy::too_many_arguments)] // the trait's signature
-    fn derivatives(
-        &self,
-        xs: &[KinematicState],
-        cmds: &[Commands],
-        wind: &Wind,
-        _noise: &[GustNoise],
-        alive: &[bool],
-        lanes: &mut Lanes,
-        out: &mut [KinematicState],
-    ) {
+    fn derivatives(&self, stage: &Stage<'_, KinematicState>, lanes: &mut Lanes, out: &mut [KinematicState]) {
         let Lanes { a: chi, b: sin, c: cos, d: cross, e: dot, f: error } = lanes;
         chi.clear();
-        chi.extend(xs.iter().map(|x| x.chi));
+        chi.extend(stage.states.iter().map(|x| x.chi));
         vector_math::sin_cos_into(chi, sin, cos);
         cross.clear();
         dot.clear();
-        for (i, cmd) in cmds.iter().enumerate() {
+        for (i, cmd) in stage.commands.iter().enumerate() {
             let (c, d) = Self::heading_error_vector((sin[i], cos[i]), cmd);
             cross.push(c);
             dot.push(d);
         }
         vector_math::atan2_into(cross, dot, error);
-        for (i, (x, out)) in xs.iter().zip(out).enumerate() {
-            *out =
-                if alive[i] { self.rate(x, &cmds[i], wind, (sin[i], cos[i]), error[i]) } else { x.add_scaled(-1.0, x) };
+        for (i, (x, out)) in stage.states.iter().zip(out).enumerate() {
+            *out = if stage.alive[i] {
+                self.rate(x, &stage.commands[i], stage.wind, (sin[i], cos[i]), error[i])
+            } else {
+                x.add_scaled(-1.0, x)
+            };
         }
     }
 

@@ -52,6 +52,16 @@ impl Commands {
     }
 }
 
+/// A range of UAVs in one RK4 stage, as `Aircraft::derivatives` sees it: UAV i's state, its
+/// commands, its gust noise (`noise` empty: none) and whether it is alive.
+pub struct Stage<'a, S> {
+    pub states: &'a [S],
+    pub commands: &'a [Commands],
+    pub wind: &'a Wind,
+    pub noise: &'a [GustNoise],
+    pub alive: &'a [bool],
+}
+
 /// Scratch lanes of an aircraft model's batched stage (`Aircraft::derivatives`): a few vectors
 /// of one value per UAV, kept by the formation so that a stage allocates nothing.
 #[derive(Clone, Debug, Default)]
@@ -140,26 +150,15 @@ pub trait Aircraft: Clone + Debug + Serialize + DeserializeOwned + PartialEq + S
     /// kinematic model ignores `noise`).
     fn derivative(&self, x: &Self::State, cmd: &Commands, wind: &Wind, noise: &GustNoise) -> Self::State;
 
-    /// `derivative` of every UAV of a stage into `out[i]`: `cmds[i]` and `noise[i]`
-    /// (empty: none) for UAV i, which is frozen (an exact zero rate, x - x) when not `alive[i]`.
-    /// The same values as `derivative` one by one, which the default does; a model may take its
-    /// transcendental functions over the formation in lanes (`vector_math`), with `lanes` as
-    /// scratch.
-    #[allow(clippy::too_many_arguments)] // one slice per per-UAV quantity of the stage
-    fn derivatives(
-        &self,
-        xs: &[Self::State],
-        cmds: &[Commands],
-        wind: &Wind,
-        noise: &[GustNoise],
-        alive: &[bool],
-        lanes: &mut Lanes,
-        out: &mut [Self::State],
-    ) {
+    /// `derivative` of every UAV of `stage` into `out[i]`; a UAV that is not alive is frozen (an
+    /// exact zero rate, x - x). The same values as `derivative` one by one, which the default
+    /// does; a model may take its transcendental functions over the UAVs in lanes
+    /// (`vector_math`), with `lanes` as scratch.
+    fn derivatives(&self, stage: &Stage<'_, Self::State>, lanes: &mut Lanes, out: &mut [Self::State]) {
         let _ = lanes;
-        for (i, (x, out)) in xs.iter().zip(out).enumerate() {
-            *out = if alive[i] {
-                self.derivative(x, &cmds[i], wind, noise.get(i).unwrap_or(&GustNoise::ZERO))
+        for (i, (x, out)) in stage.states.iter().zip(out).enumerate() {
+            *out = if stage.alive[i] {
+                self.derivative(x, &stage.commands[i], stage.wind, stage.noise.get(i).unwrap_or(&GustNoise::ZERO))
             } else {
                 x.add_scaled(-1.0, x)
             };

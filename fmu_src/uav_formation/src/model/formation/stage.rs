@@ -8,7 +8,7 @@
 
 use super::workspace::Geometry;
 use super::{Formation, FormationState};
-use crate::model::aircraft::{Aircraft, Commands, GustNoise, Kinematics, Lanes};
+use crate::model::aircraft::{Aircraft, Commands, GustNoise, Kinematics, Lanes, Stage};
 use crate::model::phase::{DesiredCopies, OrbitPosition, adaptation_rate, orbit_position_of};
 use crate::model::vector_math::atan2_into;
 use rayon::prelude::*;
@@ -119,7 +119,8 @@ impl<A: Aircraft> Formation<A> {
             };
         }
         let noise = if noise.is_empty() { noise } else { &noise[lo..lo + xs.len()] };
-        self.aircraft.derivatives(xs, commands, &self.environment.wind, noise, alive, lanes, rates);
+        let stage = Stage { states: xs, commands, wind: &self.environment.wind, noise, alive };
+        self.aircraft.derivatives(&stage, lanes, rates);
     }
 
     /// Right-hand side of the whole formation at time `t` under the step's gust noise (`noise[i]`
