@@ -126,3 +126,88 @@ impl CoSimulationCapabilities {
         ]
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn text<'a>(attributes: &'a [(&'static str, String)]) -> Vec<(&'static str, &'a str)> {
+        attributes.iter().map(|(name, value)| (*name, value.as_str())).collect()
+    }
+
+    /// The attributes modelDescription.xml carries, as the standards' schemas spell them
+    /// (fmi2ModelDescription.xsd with its "canRunAsynchronuously", fmi3ModelDescription.xsd with
+    /// its "FMUState"), in schema order, with the values the runtime obeys: FMU states and their
+    /// serialization are served, directional derivatives, input interpolation, output derivatives
+    /// and asynchronous steps are refused by their flags.
+    #[test]
+    fn co_simulation_attributes_say_what_the_runtime_does() {
+        assert_eq!(
+            text(&CO_SIMULATION.attributes()),
+            [
+                ("needsExecutionTool", "false"),
+                ("canHandleVariableCommunicationStepSize", "true"),
+                ("canInterpolateInputs", "false"),
+                ("maxOutputDerivativeOrder", "0"),
+                ("canRunAsynchronuously", "false"),
+                ("canBeInstantiatedOnlyOncePerProcess", "false"),
+                ("canNotUseMemoryManagementFunctions", "true"),
+                ("canGetAndSetFMUstate", "true"),
+                ("canSerializeFMUstate", "true"),
+                ("providesDirectionalDerivative", "false"),
+            ]
+        );
+        assert_eq!(
+            text(&CO_SIMULATION.attributes3()),
+            [
+                ("needsExecutionTool", "false"),
+                ("canBeInstantiatedOnlyOncePerProcess", "false"),
+                ("canGetAndSetFMUState", "true"),
+                ("canSerializeFMUState", "true"),
+                ("providesDirectionalDerivatives", "false"),
+                ("providesAdjointDerivatives", "false"),
+                ("providesPerElementDependencies", "false"),
+                ("providesEvaluateDiscreteStates", "false"),
+                ("canHandleVariableCommunicationStepSize", "true"),
+                ("maxOutputDerivativeOrder", "0"),
+                ("providesIntermediateUpdate", "false"),
+                ("mightReturnEarlyFromDoStep", "false"),
+                ("canReturnEarlyAfterIntermediateUpdate", "false"),
+                ("hasEventMode", "false"),
+            ]
+        );
+    }
+
+    /// FMI 2.0 states the completed-integrator-step flag negated ("NotNeeded"), FMI 3.0 as is:
+    /// both say that the importer must call CompletedIntegratorStep (the model checks its
+    /// warnings there).
+    #[test]
+    fn model_exchange_attributes_say_what_the_runtime_does() {
+        assert_eq!(
+            text(&MODEL_EXCHANGE.attributes()),
+            [
+                ("needsExecutionTool", "false"),
+                ("completedIntegratorStepNotNeeded", "false"),
+                ("canBeInstantiatedOnlyOncePerProcess", "false"),
+                ("canNotUseMemoryManagementFunctions", "true"),
+                ("canGetAndSetFMUstate", "true"),
+                ("canSerializeFMUstate", "true"),
+                ("providesDirectionalDerivative", "false"),
+            ]
+        );
+        assert_eq!(
+            text(&MODEL_EXCHANGE.attributes3()),
+            [
+                ("needsExecutionTool", "false"),
+                ("canBeInstantiatedOnlyOncePerProcess", "false"),
+                ("canGetAndSetFMUState", "true"),
+                ("canSerializeFMUState", "true"),
+                ("providesDirectionalDerivatives", "false"),
+                ("providesAdjointDerivatives", "false"),
+                ("providesPerElementDependencies", "false"),
+                ("needsCompletedIntegratorStep", "true"),
+                ("providesEvaluateDiscreteStates", "false"),
+            ]
+        );
+    }
+}

@@ -704,3 +704,187 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    //! The parts of the instance that the test model of `fmi2/tests.rs` and `fmi3/tests.rs`
+    //! cannot show, with a second model driven through [`Instance`] directly: two continuous
+    //! states with a nominal other than 1, an event indicator, a counter of the model's
+    //! evaluations, and the defaults of every optional method of [`Model`].
+
+    use super::*;
+    use crate::variables::units::ONE;
+    use crate::variables::{VarSpec, Variability};
+    use crate::{DefaultExperiment, EventLog, ModelInfo};
+    use serde::{Deserialize, Serialize};
+    use std::ffi::CString;
+
+    /// x' = -a x for two states; z = x1 - x2 is an event indicator.
+    #[derive(Clone, Debug, Serialize, Deserialize)]
+    struct Pair {
+        x: [f64; 2],
+        a: f64,
+        /// How often the layer called `evaluate`.
+        evaluations: i32,
+    }
+
+    #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+    struct PairSettings {
+        a: f64,
+    }
+
+    impl Model for Pair {
+        type Settings = PairSettings;
+        type Structure = usize;
+        type Error = String;
+
+        const INFO: ModelInfo = ModelInfo {
+            name: "Pair",
+            package: "fmi_export",
+            description: "x' = -a x, two states",
+            author: "tests",
+            license: "MIT",
+            copyright: "none",
+            default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 0.1 },
+            documentation: "",
+        };
+        const MODEL_EXCHANGE: bool = true;
+
+        fn structure() -> usize {
+            2
+        }
+
+        fn variables(n: usize) -> Vec<VarSpec<Pair>> {
+            vec![
+                VarSpec::parameter(
+                    "a",
+                    Variability::Tunable,
+                    Access::real(|s: &PairSettings, _| s.a, |s: &mut PairSettings, _, x| s.a = x),
+                )
+                .unit(&ONE),
+                VarSpec::output("x[{i}]", Access::real_output(|m: &Pair, i| m.x[i]))
+                    .unit(&ONE)
+                    .per(n)
+                    .state(|m, i, x| m.x[i] = x, 10.0),
+                VarSpec::local("der(x[{i}])", |m: &Pair, i| -m.a * m.x[i]).unit(&ONE).per(n).derivative_of("x[{i}]"),
+                VarSpec::local("z", |m: &Pair, _| m.x[0] - m.x[1]).unit(&ONE).indicator(),
+                VarSpec::output("evaluations", Access::integer_output(|m: &Pair, _| m.evaluations)),
+            ]
+        }
+
+        fn default_settings(_: usize) -> PairSettings {
+            PairSettings { a: 1.0 }
+        }
+
+        fn instantiate(s: &PairSettings, _: f64, _: &mut dyn EventLog) -> Result<Self, String> {
+            Ok(Pair { x: [3.0, 1.0], a: s.a, evaluations: 0 })
+        }
+
+        fn retune(&mut self, s: &PairSettings) {
+            self.a = s.a;
+        }
+
+        fn step(&mut self, _: &PairSettings, _: f64, _: &mut dyn EventLog) -> Result<(), StepError<String>> {
+            Ok(())
+        }
+
+        fn check_state(&self, _: &PairSettings, _: f64) -> Result<(), String> {
+            Ok(())
+        }
+
+        fn evaluate(&mut self, s: &PairSettings, _: f64) {
+            self.a = s.a;
+            self.evaluations += 1;
+        }
+
+        fn derivatives(&self, dx: &mut [f64]) {
+            for (d, x) in dx.iter_mut().zip(self.x) {
+                *d = -self.a * x;
+            }
+        }
+    }
+
+    fn running(interface: Interface) -> Instance<Pair> {
+        let logger =
+            Arc::new(Logger::new(crate::logger::Sink::Fmi2(None, std::ptr::null_mut()), CString::from(c"pair"), false));
+        let table = Table::<Pair>::of(2);
+        assert_eq!(table.check(), Ok(()));
+        let mut inst = Instance::<Pair>::new(logger, interface, Fmi::V2, &crate::guid_of::<Pair>(2, Fmi::V2))
+            .unwrap_or_else(|e| panic!("{}", e.message));
+        inst.enter_initialization_mode().unwrap_or_else(|e| panic!("{}", e.message));
+        inst.exit_initialization_mode().unwrap_or_else(|e| panic!("{}", e.message));
+        inst
+    }
+
+    fn vr(name: &str) -> u32 {
+        Table::<Pair>::of(2).find(name).map(|v| v.vr).unwrap_or(u32::MAX)
+    }
+
+    fn evaluations(inst: &mut Instance<Pair>) -> i32 {
+        let mut n = [-1];
+        assert_eq!(inst.get_integer(&[vr("evaluations")], &mut n), Ok(()));
+        n[0]
+    }
+
+    #[test]
+    fn states_nominals_and_indicators_come_from_their_rows() {
+        let mut inst = running(Interface::ModelExchange);
+        assert_eq!((inst.state_count(), inst.indicator_count()), (2, 1));
+        let mut x = [0.0; 2];
+        assert_eq!(inst.get_continuous_states(&mut x), Ok(()));
+        assert_eq!(x, [3.0, 1.0]);
+        let mut nominals = [0.0; 2];
+        assert_eq!(inst.get_nominals(&mut nominals), Ok(()));
+        assert_eq!(nominals, [10.0, 10.0], "the rows' nominal, not the default 1");
+        let mut z = [f64::NAN];
+        assert_eq!(inst.get_event_indicators(&mut z), Ok(()));
+        assert_eq!(z, [2.0], "z = x1 - x2");
+        let e = inst.get_event_indicators(&mut []).expect_err("ni = 0");
+        assert_eq!(e.message, "ni = 0, but this FMU has 1 event indicators");
+        let e = inst.get_nominals(&mut [0.0]).expect_err("nx = 1");
+        assert_eq!(e.message, "nx = 1, but this FMU has 2 continuous states");
+        assert_eq!(inst.set_continuous_states(&[4.0, 2.0]), Ok(()));
+        let mut dx = [0.0; 2];
+        assert_eq!(inst.get_derivatives(&mut dx), Ok(()));
+        assert_eq!(dx, [-4.0, -2.0]);
+    }
+
+    /// A model without time events (the default `event_update`) gives no next event time; a
+    /// model without its own `dependencies` lets the XML list every state and input.
+    #[test]
+    fn the_defaults_of_the_optional_methods() {
+        let mut inst = running(Interface::ModelExchange);
+        assert_eq!(inst.update_discrete_states(), Ok(EventInfo { next_event_time: None }));
+        assert_eq!(Pair::dependencies(2, &Table::of(2), 0), None);
+        assert_eq!(Pair::check_settings(&PairSettings { a: -1e300 }), Ok(()));
+        assert_eq!(Pair::check_exchange(&PairSettings { a: -1e300 }), Ok(()));
+        assert_eq!(Pair::check_shape(&PairSettings { a: 1.0 }, 7), Ok(()));
+        assert_eq!(Pair::structure_of_size(None), Ok(2));
+        assert_eq!(Pair::structure_of_size(Some(3)), Err("Pair has no size to choose (got 3)".to_string()));
+    }
+
+    /// The run is evaluated before a read only after time, states or inputs changed, and a
+    /// Co-Simulation run never (it is current after every step).
+    #[test]
+    fn the_run_is_evaluated_only_when_something_changed() {
+        let mut me = running(Interface::ModelExchange);
+        assert_eq!(evaluations(&mut me), 1, "once after initialization");
+        assert_eq!(evaluations(&mut me), 1, "nothing changed since");
+        let mut dx = [0.0; 2];
+        assert_eq!(me.get_derivatives(&mut dx), Ok(()));
+        assert_eq!(evaluations(&mut me), 1);
+        assert_eq!(me.set_time(0.5), Ok(()));
+        assert_eq!(evaluations(&mut me), 2, "time changed");
+        assert_eq!(me.set_real(&[vr("a")], &[2.0]), Ok(()));
+        assert_eq!(me.get_derivatives(&mut dx), Ok(()));
+        assert_eq!(dx, [-6.0, -2.0], "the new a acts on the derivatives");
+        assert_eq!(evaluations(&mut me), 3, "a parameter changed");
+        assert_eq!(me.set_real(&[], &[]), Ok(()));
+        assert_eq!(evaluations(&mut me), 3, "an empty set changes nothing");
+        let mut cs = running(Interface::CoSimulation);
+        assert_eq!(cs.do_step(0.0, 0.1), Ok(()));
+        assert_eq!(evaluations(&mut cs), 0);
+        assert_eq!(cs.set_real(&[vr("a")], &[2.0]), Ok(()));
+        assert_eq!(evaluations(&mut cs), 0, "Co-Simulation runs are never evaluated");
+    }
+}

@@ -126,3 +126,22 @@ impl Allowed {
         self.states(interface).contains(state)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::ModelState::*;
+    use super::*;
+
+    /// `with` and `without` add and remove one state whether or not the set holds it already.
+    #[test]
+    fn with_and_without_are_idempotent() {
+        let set = StateSet::of(&[EventMode, Terminated]);
+        assert_eq!(set.with(EventMode), set, "adding a member keeps it");
+        assert!(set.with(EventMode).contains(EventMode));
+        assert_eq!(set.with(Error), StateSet::of(&[EventMode, Terminated, Error]));
+        assert_eq!(set.without(Error), set, "removing a non-member changes nothing");
+        assert_eq!(set.without(EventMode).without(EventMode), StateSet::of(&[Terminated]));
+        assert!(StateSet::EMPTY.is_empty() && !set.is_empty());
+        assert!(ModelState::ALL.iter().all(|&s| StateSet::EVERY.contains(s) && !StateSet::EMPTY.contains(s)));
+    }
+}

@@ -154,6 +154,12 @@ impl Model for Decay {
         Ok(Some(self.elapsed.floor() + 1.0))
     }
 
+    fn completed_integrator_step(&mut self, s: &Settings, log: &mut dyn EventLog) {
+        if s.behaviour == 3 {
+            log.log(LogKind::Warning, format_args!("a warning after an integrator step"));
+        }
+    }
+
     fn check_state(&self, _: &Settings, elapsed: f64) -> Result<(), DecayError> {
         if self.elapsed != elapsed {
             return Err(DecayError::Clock(self.elapsed, elapsed));

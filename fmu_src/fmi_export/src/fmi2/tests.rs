@@ -554,7 +554,13 @@ fn logging_on_switches_every_category_logging_off_keeps_errors() {
     off.set(LogCategory::Events, true);
     off.set(LogCategory::StatusFatal, false);
     assert!(off.is_enabled(LogCategory::Events) && !off.is_enabled(LogCategory::StatusFatal));
-    assert!(LogCategory::ALL.iter().all(|c| !c.description().is_empty()));
+    // The descriptions (modelDescription.xml's LogCategories) say what the runtime does: the
+    // two categories on with logging off are the ones whose description says so.
+    let says_on = |c: &&LogCategory| c.description().ends_with("(on unless switched off explicitly)");
+    assert_eq!(LogCategory::ALL.iter().filter(says_on).collect::<Vec<_>>(), enabled);
+    assert!(LogCategory::Calls.description().contains("function call with its arguments"));
+    assert!(LogCategory::StatusWarning.description().contains("Warning or Discard"));
+    assert!(LogCategory::Events.description().starts_with("Events of the model"));
     assert_eq!(LogCategory::from_name("logCalls"), Some(LogCategory::Calls));
 }
 
@@ -573,4 +579,75 @@ fn the_guid_follows_the_interface() {
     let text = crate::variables::interface_text(&table, &defaults, 2, "fmi2 cs+me");
     assert!(text.starts_with("Decay fmi2 cs+me structure=2\n"), "{text}");
     assert!(text.contains("gain[{i}]|2|Real|Parameter|Fixed|1|Finite\n1.0 1.0 \n"), "{text}");
+}
+
+#[test]
+fn a_point_exactly_one_percent_of_the_step_off_is_contiguous() {
+    let f = Fmu::new("one-percent");
+    f.init(0.0);
+    // 0.01 * 0.5 is 0.005 exactly in binary (halving is exact): the bound itself.
+    assert_eq!(0.01 * 0.5, 0.005);
+    assert_eq!(f.step(0.005, 0.5), OK, "{}", f.last());
+    assert_eq!(f.step(0.5 + 0.005 + 1e-12, 0.5), ERROR, "past the bound");
+    assert!(f.last().contains("differs from the FMU's time 0.5"), "{}", f.last());
+}
+
+/// At a large stop time the tolerance of the stop check is 64 ulp of the stop time, not 1 % of
+/// a tiny step: a step that ends exactly that far beyond it is still taken.
+#[test]
+fn a_step_may_end_within_the_tolerance_of_the_stop_time() {
+    let stop = 1.7e9;
+    let tolerance = 64.0 * f64::EPSILON * stop;
+    for (h, expected) in [(tolerance, OK), (2.0 * tolerance, ERROR)] {
+        let f = Fmu::new(&format!("stop-tolerance-{expected}"));
+        unsafe {
+            assert_eq!(fmi2SetupExperiment(f.c, 0, 0.0, stop, 1, stop), OK);
+            assert_eq!(fmi2EnterInitializationMode(f.c), OK);
+            assert_eq!(fmi2ExitInitializationMode(f.c), OK);
+        }
+        assert_eq!(f.step(stop, h), expected, "h = {h}: {}", f.last());
+    }
+}
+
+#[test]
+fn computed_variables_cannot_be_set() {
+    let f = Fmu::new("locals");
+    assert_eq!(f.set_real("der(x)", 0.0), ERROR);
+    assert!(f.last().contains("der(x) is computed by the model and cannot be set"), "{}", f.last());
+    f.init(0.0);
+    assert_eq!(f.set_real("der(x)", 0.0), ERROR);
+    assert!(f.last().contains("der(x) is computed by the model and cannot be set"), "{}", f.last());
+}
+
+/// Six bytes (magic and a one-byte format version, padded) are a header: a state of another
+/// format version is named as such, not taken for foreign bytes.
+#[test]
+fn the_shortest_header_is_read_as_one() {
+    let f = Fmu::new("short-header");
+    assert_eq!(f.deserialize(b"FMXS\x02\x00").0, ERROR);
+    assert!(f.last().contains("format version 2, this FMU reads version 3"), "{}", f.last());
+    assert_eq!(f.deserialize(b"FMXS\x02").0, ERROR);
+    assert!(f.last().contains("not a Decay FMU state"), "{}", f.last());
+}
+
+/// A restored state in a state that is never saved is refused as such, with or without a run.
+#[test]
+fn unsaveable_states_are_refused_whether_or_not_they_have_a_run() {
+    use crate::snapshot::{Clock, Snapshot};
+    use crate::state_machine::ModelState;
+    let f = Fmu::new("unsaveable");
+    let guid = crate::fmi2::guid_of::<Decay>(2);
+    for state in [ModelState::Fatal, ModelState::StepInProgress, ModelState::EventMode] {
+        for run in [None, Some(Decay { x: 0.5, elapsed: 0.0, k: 1.0, u: 0.0 })] {
+            let s = Snapshot::<Decay> {
+                state,
+                settings: Decay::default_settings(2),
+                run: run.clone(),
+                clock: Clock { start: 0.0, stop: None, elapsed: 0.0 },
+            };
+            assert_eq!(f.deserialize(&s.to_bytes(&guid).unwrap()).0, ERROR);
+            let expected = format!("state {state:?} cannot be saved, so it cannot be restored");
+            assert!(f.last().contains(&expected), "{state:?}, run {}: {}", run.is_some(), f.last());
+        }
+    }
 }

@@ -140,3 +140,123 @@ fn model_exchange_evaluates_the_state_the_importer_sets() {
         fmi3FreeInstance(c);
     }
 }
+
+// ----- the remaining rules of the layer (found by cargo mutants) ---------------------------------
+
+#[test]
+fn the_version() {
+    assert_eq!(unsafe { CStr::from_ptr(fmi3GetVersion()) }.to_str(), Ok("3.0"));
+}
+
+/// A running Model Exchange instance of the test model: initialized at `start` with
+/// `behaviour`, in Event Mode.
+fn model_exchange(name: &str, start: f64, behaviour: i32) -> fmi3Instance {
+    let c = instantiate(name, false, &token(), false);
+    assert!(!c.is_null(), "{name}");
+    unsafe {
+        assert_eq!(fmi3SetInt32(c, &vr("behaviour"), 1, &behaviour, 1), fmi3Status_fmi3OK);
+        assert_eq!(fmi3EnterInitializationMode(c, false, 0.0, start, false, 0.0), fmi3Status_fmi3OK);
+        let status = fmi3ExitInitializationMode(c);
+        let expected = if behaviour == 3 { fmi3Status_fmi3Warning } else { fmi3Status_fmi3OK };
+        assert_eq!(status, expected, "{name}: a warning at instantiation with behaviour 3 only");
+    }
+    c
+}
+
+#[test]
+fn model_exchange_time_is_model_time_from_the_start_time_on() {
+    let c = model_exchange("me3-time", 10.0, 0);
+    unsafe {
+        assert_eq!(fmi3SetTime(c, f64::NAN), fmi3Status_fmi3Error);
+        assert!(logged("time = NaN must be finite and not before startTime = 10"));
+        assert_eq!(fmi3SetTime(c, 9.5), fmi3Status_fmi3Error, "before the start time");
+        assert!(logged("time = 9.5 must be finite and not before startTime = 10"));
+        assert_eq!(fmi3SetTime(c, 10.0), fmi3Status_fmi3OK, "the start time itself");
+        let mut elapsed = f64::NAN;
+        assert_eq!(fmi3GetFloat64(c, &vr("elapsed"), 1, &mut elapsed, 1), fmi3Status_fmi3OK);
+        assert_eq!(elapsed, 0.0);
+        assert_eq!(fmi3SetTime(c, 10.25), fmi3Status_fmi3OK);
+        assert_eq!(fmi3GetFloat64(c, &vr("elapsed"), 1, &mut elapsed, 1), fmi3Status_fmi3OK);
+        assert_eq!(elapsed, 0.25, "the model sees the time since the start");
+        let mut flags = [true; 5];
+        let mut next = f64::NAN;
+        let [a, b, cc, d, e] = &mut flags;
+        assert_eq!(fmi3UpdateDiscreteStates(c, a, b, cc, d, e, &mut next), fmi3Status_fmi3OK);
+        assert_eq!(next, 11.0, "the next time event (1 s after the start) in model time");
+        fmi3FreeInstance(c);
+    }
+}
+
+#[test]
+fn model_exchange_refuses_by_state_not_by_interface() {
+    let c = model_exchange("me3-states", 0.0, 0);
+    unsafe {
+        assert_eq!(fmi3EnterContinuousTimeMode(c), fmi3Status_fmi3OK);
+        let mut flags = [false; 5];
+        let mut next = 0.0;
+        let [a, b, cc, d, e] = &mut flags;
+        assert_eq!(fmi3UpdateDiscreteStates(c, a, b, cc, d, e, &mut next), fmi3Status_fmi3Error);
+        assert!(logged("fmi3UpdateDiscreteStates is not allowed in state ContinuousTimeMode (FMI 3.0"));
+        // A parameter may change only in Event Mode; an input also in Continuous-Time Mode, where
+        // the next derivatives see it.
+        let mut dx = [f64::NAN];
+        assert_eq!(fmi3GetContinuousStateDerivatives(c, dx.as_mut_ptr(), 1), fmi3Status_fmi3OK);
+        assert_eq!(dx[0], -1.0, "x = 1, k = 1, u = 0");
+        assert_eq!(fmi3SetFloat64(c, &vr("u"), 1, &0.5, 1), fmi3Status_fmi3OK);
+        assert_eq!(fmi3GetContinuousStateDerivatives(c, dx.as_mut_ptr(), 1), fmi3Status_fmi3OK);
+        assert_eq!(dx[0], -0.5, "-k (x - u) with the new u");
+        fmi3FreeInstance(c);
+    }
+}
+
+#[test]
+fn model_exchange_has_no_event_indicators_here() {
+    let c = model_exchange("me3-indicators", 0.0, 0);
+    unsafe {
+        let mut ni = 7;
+        assert_eq!(fmi3GetNumberOfEventIndicators(c, &mut ni), fmi3Status_fmi3OK);
+        assert_eq!(ni, 0);
+        assert_eq!(fmi3GetEventIndicators(c, null_mut(), 0), fmi3Status_fmi3OK);
+        let mut z = [0.0];
+        assert_eq!(fmi3GetEventIndicators(c, z.as_mut_ptr(), 1), fmi3Status_fmi3Error);
+        assert!(logged("ni = 1, but this FMU has 0 event indicators"));
+        fmi3FreeInstance(c);
+    }
+}
+
+/// A warning of the model at an event or after an integrator step returns fmi3Warning (with
+/// logging off).
+#[test]
+fn model_exchange_warnings_return_fmi3_warning() {
+    let c = model_exchange("me3-warns", 0.0, 3);
+    unsafe {
+        let mut flags = [true; 5];
+        let mut next = 0.0;
+        let [a, b, cc, d, e] = &mut flags;
+        assert_eq!(fmi3UpdateDiscreteStates(c, a, b, cc, d, e, &mut next), fmi3Status_fmi3Warning);
+        assert_eq!(fmi3EnterContinuousTimeMode(c), fmi3Status_fmi3OK);
+        let (mut enter, mut stop) = (true, true);
+        assert_eq!(fmi3CompletedIntegratorStep(c, true, &mut enter, &mut stop), fmi3Status_fmi3Warning);
+        assert!(!enter && !stop);
+        fmi3FreeInstance(c);
+    }
+}
+
+/// Settings the model cannot run as Model Exchange (the test model's "refuse") are refused when
+/// a Model Exchange instance leaves initialization, and only there.
+#[test]
+fn model_exchange_checks_its_own_parameter_rules() {
+    for cs in [false, true] {
+        let c = instantiate(&format!("me3-exchange-{cs}"), cs, &token(), false);
+        unsafe {
+            assert_eq!(fmi3SetInt32(c, &vr("behaviour"), 1, &4, 1), fmi3Status_fmi3OK);
+            assert_eq!(fmi3EnterInitializationMode(c, false, 0.0, 0.0, false, 0.0), fmi3Status_fmi3OK);
+            let expected = if cs { fmi3Status_fmi3OK } else { fmi3Status_fmi3Error };
+            assert_eq!(fmi3ExitInitializationMode(c), expected, "Co-Simulation: {cs}");
+            fmi3FreeInstance(c);
+        }
+    }
+    assert!(logged(
+        "fmi3ExitInitializationMode: invalid parameters for Model Exchange: the step was refused on purpose"
+    ));
+}
