@@ -159,4 +159,22 @@ mod tests {
         assert_eq!(TOPOLOGY.code_of("star"), None);
         assert_eq!(Rule::IntRange(0, 8).bounds(), (Some(0.0), Some(8.0)));
     }
+
+    /// The `min`/`max` of the XML are the extreme values the checks accept (or, for open
+    /// bounds, the values just beyond them), and an Integer's open range excludes both ends.
+    #[test]
+    fn bounds_are_the_values_the_checks_accept() {
+        assert_eq!(Rule::Sign.bounds(), (Some(-1.0), Some(1.0)));
+        assert!(Rule::Sign.check_integer("d", -1).is_ok() && Rule::Sign.check_integer("d", 1).is_ok());
+        assert_eq!(Rule::IntRange(-3, 4).bounds(), (Some(-3.0), Some(4.0)));
+        assert_eq!(Rule::Closed(-2.0, 5.0).bounds(), (Some(-2.0), Some(5.0)));
+        assert_eq!(Rule::Open(-2.0, 5.0).bounds(), (Some(-2.0), Some(5.0)));
+        assert_eq!((Rule::Positive.bounds(), Rule::NonNegative.bounds()), ((Some(0.0), None), (Some(0.0), None)));
+        assert_eq!((Rule::Finite.bounds(), Rule::Sign.check_integer("d", 0).is_err()), ((None, None), true));
+        let open = Rule::Open(0.0, 2.0);
+        assert_eq!(open.check_integer("n", 0), Err("0 < n < 2".into()), "the lower end is excluded");
+        assert_eq!(open.check_integer("n", 1), Ok(()), "between the ends");
+        assert_eq!(open.check_integer("n", -1), Err("0 < n < 2".into()));
+        assert_eq!(open.check_integer("n", 3), Err("0 < n < 2".into()));
+    }
 }

@@ -291,3 +291,78 @@ impl<M: Model> Access<M> {
         Access::Boolean(Getter::Output(get), None)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Model;
+    use crate::test_model::{Decay, Settings};
+    use crate::variables::Choices;
+    use crate::variables::units::ONE;
+
+    type V = VarSpec<Decay>;
+    type A = Access<Decay>;
+
+    fn settings() -> Settings {
+        Decay::default_settings(2)
+    }
+
+    #[test]
+    fn causalities_and_variabilities_have_the_standards_names() {
+        let causalities = [Causality::Parameter, Causality::Input, Causality::Output, Causality::Local];
+        assert_eq!(causalities.map(Causality::xml), ["parameter", "input", "output", "local"]);
+        assert_eq!(causalities.map(Causality::is_computed), [false, false, true, true], "outputs and locals");
+        let variabilities = [Variability::Fixed, Variability::Tunable, Variability::Discrete, Variability::Continuous];
+        assert_eq!(variabilities.map(Variability::xml), ["fixed", "tunable", "discrete", "continuous"]);
+    }
+
+    /// FMI 2.0 allows a continuous input or output only for a Real.
+    #[test]
+    fn inputs_and_outputs_are_continuous_only_if_real() {
+        let real = V::input("u", A::real(|s, _| s.u, |s, _, x| s.u = x));
+        let integer = V::input("n", A::integer(|s, _| s.behaviour, |s, _, x| s.behaviour = x));
+        assert_eq!((real.variability, integer.variability), (Variability::Continuous, Variability::Discrete));
+        let real = V::output("y", A::real_output(|m, _| m.x));
+        let boolean = V::output("b", A::boolean_output(|m, _| m.x > 0.0));
+        assert_eq!((real.variability, boolean.variability), (Variability::Continuous, Variability::Discrete));
+        assert_eq!((real.causality, boolean.causality), (Causality::Output, Causality::Output));
+    }
+
+    /// Start values are read from the settings for every base type; a computed row has none.
+    #[test]
+    fn start_values_of_every_type() {
+        let s = Settings { u: 0.25, behaviour: 3, ..settings() };
+        let real = A::real(|s, _| s.u, |s, _, x| s.u = x);
+        let integer = A::integer(|s, _| s.behaviour, |s, _, x| s.behaviour = x);
+        let boolean = A::boolean(|s, _| s.behaviour == 3, |_, _, _| {});
+        assert_eq!(real.start(&s, 0), Some(Value::Real(0.25)));
+        assert_eq!(integer.start(&s, 0), Some(Value::Integer(3)));
+        assert_eq!(boolean.start(&s, 0), Some(Value::Boolean(true)));
+        assert_eq!(A::real_output(|m, _| m.x).start(&s, 0), None);
+        assert_eq!(A::boolean_output(|m, _| m.x > 0.0).start(&s, 0), None);
+        assert_eq!(boolean.var_type(), VarType::Boolean);
+    }
+
+    /// Indexed rows are shown 1-based: element 0 of "gain[{i}]" is "gain[1]", and its
+    /// description says so too; a choice lists its codes after the description.
+    #[test]
+    fn names_and_descriptions_of_elements() {
+        let row = V::parameter("gain[{i}]", Variability::Fixed, A::real(|s, i| s.gains[i], |s, i, x| s.gains[i] = x))
+            .unit(&ONE)
+            .describe("gain of UAV {i}")
+            .per(2);
+        assert!(row.is_indexed());
+        assert_eq!((row.name_of(0), row.name_of(1)), ("gain[1]".to_string(), "gain[2]".to_string()));
+        assert_eq!(row.description_of(1), "gain of UAV 2");
+        let scalar =
+            V::parameter("k", Variability::Tunable, A::real(|s, _| s.k, |s, _, x| s.k = x)).describe("decay rate");
+        assert!(!scalar.is_indexed());
+        assert_eq!((scalar.name_of(0), scalar.description_of(0)), ("k".to_string(), "decay rate".to_string()));
+        const MODES: Choices = Choices { type_name: "Mode", items: &[(0, "off"), (1, "on")] };
+        let choice =
+            V::parameter("mode", Variability::Fixed, A::integer(|s, _| s.behaviour, |s, _, x| s.behaviour = x))
+                .describe("what to do")
+                .rule(Rule::Choice(&MODES));
+        assert_eq!(choice.description_of(0), "what to do (0 = off, 1 = on)");
+    }
+}

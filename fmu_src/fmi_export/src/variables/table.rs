@@ -195,3 +195,131 @@ impl<M: Model> Table<M> {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_model::Decay;
+    use crate::variables::units::ONE;
+    use crate::variables::{Access, Variability};
+
+    type V = VarSpec<Decay>;
+    type A = Access<Decay>;
+
+    fn parameter(name: &'static str) -> V {
+        V::parameter(name, Variability::Tunable, A::real(|s, _| s.k, |s, _, x| s.k = x)).unit(&ONE)
+    }
+    fn state(name: &'static str) -> V {
+        V::output(name, A::real_output(|m, _| m.x)).unit(&ONE).state(|m, _, x| m.x = x, 1.0)
+    }
+    fn derivative(name: &'static str, of: &'static str) -> V {
+        V::local(name, |m, _| -m.x).unit(&ONE).derivative_of(of)
+    }
+    fn check(rows: Vec<V>) -> Result<(), TableError> {
+        Table::new(rows).check()
+    }
+
+    /// k, three states, an indicator and the three derivatives: value references 0, 1-3, 4, 5-7.
+    fn three_states() -> Table<Decay> {
+        Table::new(vec![
+            parameter("k"),
+            state("x[{i}]").per(3),
+            V::local("z", |m, _| m.x).unit(&ONE).indicator(),
+            derivative("der(x[{i}])", "x[{i}]").per(3),
+        ])
+    }
+
+    #[test]
+    fn value_references_are_consecutive_and_resolve_to_their_element() {
+        let table = Table::<Decay>::of(2);
+        let vrs: Vec<u32> = table.iter().map(|v| v.vr).collect();
+        assert_eq!(vrs, (0..table.count()).collect::<Vec<_>>());
+        assert_eq!(table.count(), 9, "k, x0, u, behaviour, gain[1], gain[2], x, elapsed, der(x)");
+        for v in table.iter() {
+            let r = table.resolve(v.vr).expect("every value reference resolves");
+            assert_eq!((r.name(), r.index), (v.name(), v.index), "vr {}", v.vr);
+        }
+        assert_eq!(table.find("gain[2]").map(|v| (v.vr, v.index)), Some((5, 1)));
+        assert!(table.resolve(9).is_none() && table.find("gain[3]").is_none());
+        assert_eq!(table.find("gain[1]").map(|v| v.description()), Some(String::new()));
+    }
+
+    #[test]
+    fn states_derivatives_and_indicators_in_state_vector_order() {
+        let table = three_states();
+        assert_eq!(table.check(), Ok(()));
+        assert_eq!(table.state_count(), 3);
+        assert_eq!(table.state_references(), [1, 2, 3]);
+        assert_eq!(table.indicator_references(), [4]);
+        assert_eq!(table.derivative_references(), [5, 6, 7]);
+        let decay = Table::<Decay>::of(2);
+        assert_eq!((decay.state_references(), decay.derivative_references()), (vec![6], vec![8]));
+        assert!(decay.indicator_references().is_empty());
+    }
+
+    #[test]
+    fn the_tables_of_the_layer_keep_the_conventions() {
+        assert_eq!(Table::<Decay>::of(2).check(), Ok(()));
+        assert_eq!(Table::<Decay>::of(1).check(), Ok(()), "an indexed row of one element");
+        assert_eq!(check(vec![parameter("p[{i}]").per(1)]), Ok(()));
+    }
+
+    /// Each convention of [`Table::check`], broken once (and nothing else broken).
+    #[test]
+    fn check_refuses_each_broken_convention() {
+        use TableError::*;
+        assert_eq!(check(vec![parameter("p").per(2)]), Err(Indexing("p")), "a scalar of two");
+        assert_eq!(check(vec![parameter("p[{i}]").per(0)]), Err(Indexing("p[{i}]")), "an empty row");
+        let no_unit = V::parameter("p", Variability::Tunable, A::real(|s, _| s.k, |s, _, x| s.k = x));
+        assert_eq!(check(vec![no_unit]), Err(MissingUnit("p")));
+        let integer =
+            V::parameter("n", Variability::Tunable, A::integer(|s, _| s.behaviour, |s, _, x| s.behaviour = x));
+        assert_eq!(check(vec![integer.clone().unit(&ONE)]), Err(UnitOnNonReal("n")));
+        assert_eq!(check(vec![integer]), Ok(()));
+        // Accessors: a computed row reads the run and has no setter, a set row the opposite.
+        let output_with_setter = V::output("y", A::real(|s, _| s.k, |s, _, x| s.k = x)).unit(&ONE);
+        assert_eq!(check(vec![output_with_setter]), Err(Accessors("y")));
+        let output_of_settings =
+            V::output("y", A::Real(Getter::Setting(|s: &crate::test_model::Settings, _| s.k), None)).unit(&ONE);
+        assert_eq!(check(vec![output_of_settings]), Err(Accessors("y")));
+        let parameter_without_setter = V::parameter(
+            "p",
+            Variability::Fixed,
+            A::Real(Getter::Setting(|s: &crate::test_model::Settings, _| s.k), None),
+        )
+        .unit(&ONE);
+        assert_eq!(check(vec![parameter_without_setter]), Err(Accessors("p")));
+        let parameter_of_the_run = V::parameter("p", Variability::Fixed, A::real_output(|m, _| m.x)).unit(&ONE);
+        assert_eq!(check(vec![parameter_of_the_run]), Err(Accessors("p")));
+        // States, derivatives and indicators are computed Reals.
+        assert_eq!(
+            check(vec![parameter("p").state(|m, _, x| m.x = x, 1.0), derivative("der(p)", "p")]),
+            Err(StateAccess("p"))
+        );
+        let integer_indicator = V::output("i", A::integer_output(|m, _| m.x as i32)).indicator();
+        assert_eq!(check(vec![integer_indicator]), Err(StateAccess("i")));
+        assert_eq!(check(vec![state("x")]), Err(Derivatives("x", 0)));
+        assert_eq!(check(vec![state("x"), derivative("d1", "x"), derivative("d2", "x")]), Err(Derivatives("x", 2)));
+        assert_eq!(
+            check(vec![parameter("k"), state("x"), derivative("der(x)", "x"), derivative("der(k)", "k")]),
+            Err(DerivativeOf("der(k)", "k")),
+            "the derivative of a row that is not a state"
+        );
+        assert_eq!(
+            check(vec![state("x[{i}]").per(2), derivative("der(x[{i}])", "x[{i}]")]),
+            Err(DerivativeOf("der(x[{i}])", "x[{i}]")),
+            "one derivative for two states"
+        );
+        assert_eq!(check(vec![parameter("k"), parameter("k")]), Err(Duplicate("k".into())));
+        assert_eq!(check(vec![parameter("p[{i}]").per(2), parameter("p[2]")]), Err(Duplicate("p[2]".into())));
+    }
+
+    /// At most u32::MAX variables (value references are u32). The count is checked before the
+    /// rows, so a table of exactly u32::MAX reports its rows' own errors, one more is TooMany.
+    #[test]
+    fn at_most_u32_max_variables() {
+        let many = |n: u32| vec![parameter("p[{i}]").per(n as usize), parameter("q").per(2)];
+        assert_eq!(check(many(u32::MAX - 2)), Err(TableError::Indexing("q")));
+        assert_eq!(check(many(u32::MAX - 1)), Err(TableError::TooMany));
+    }
+}
