@@ -223,7 +223,7 @@ mod tests {
     fn three_states() -> Table<Decay> {
         Table::new(vec![
             parameter("k"),
-            state("x[{i}]").per(3),
+            state("x[{i}]").describe("state {i} of three").per(3),
             V::local("z", |m, _| m.x).unit(&ONE).indicator(),
             derivative("der(x[{i}])", "x[{i}]").per(3),
         ])
@@ -241,7 +241,6 @@ mod tests {
         }
         assert_eq!(table.find("gain[2]").map(|v| (v.vr, v.index)), Some((5, 1)));
         assert!(table.resolve(9).is_none() && table.find("gain[3]").is_none());
-        assert_eq!(table.find("gain[1]").map(|v| v.description()), Some(String::new()));
     }
 
     #[test]
@@ -252,6 +251,7 @@ mod tests {
         assert_eq!(table.state_references(), [1, 2, 3]);
         assert_eq!(table.indicator_references(), [4]);
         assert_eq!(table.derivative_references(), [5, 6, 7]);
+        assert_eq!(table.resolve(2).map(|v| v.description()), Some("state 2 of three".to_string()));
         let decay = Table::<Decay>::of(2);
         assert_eq!((decay.state_references(), decay.derivative_references()), (vec![6], vec![8]));
         assert!(decay.indicator_references().is_empty());
