@@ -651,3 +651,77 @@ fn unsaveable_states_are_refused_whether_or_not_they_have_a_run() {
         }
     }
 }
+
+// ----- found with FmiResult spelled out as Result (cargo mutants does not see through the alias) --
+
+#[test]
+fn null_out_pointers_are_refused_by_name() {
+    let f = Fmu::new("null-pointers");
+    f.init(0.0);
+    unsafe {
+        assert_eq!(fmi2GetFMUstate(f.c, null_mut()), ERROR);
+        assert!(f.last().contains("fmi2GetFMUstate: argument FMUstate must not be NULL"), "{}", f.last());
+        assert_eq!(fmi2GetRealStatus(f.c, fmi2StatusKind_fmi2LastSuccessfulTime, null_mut()), ERROR);
+        assert!(f.last().contains("argument value must not be NULL"), "{}", f.last());
+        assert_eq!(fmi2GetStatus(f.c, fmi2StatusKind_fmi2DoStepStatus, null_mut()), ERROR);
+        assert!(f.last().contains("fmi2GetStatus: argument value must not be NULL"), "{}", f.last());
+        let (mut x, vr) = (0.0, Fmu::vr("x"));
+        assert_eq!(fmi2GetReal(f.c, null(), 1, &mut x), ERROR);
+        assert!(f.last().contains("argument vr must not be NULL (n = 1)"), "{}", f.last());
+        assert_eq!(fmi2GetReal(f.c, &vr, 1, null_mut()), ERROR);
+        assert!(f.last().contains("argument value must not be NULL (n = 1)"), "{}", f.last());
+    }
+    assert_eq!(f.step(0.0, 0.1), OK, "nothing of it changed the instance");
+}
+
+#[test]
+fn a_terminated_instance_steps_no_more() {
+    let f = Fmu::new("terminated");
+    f.init(0.0);
+    assert_eq!(f.step(0.0, 0.5), OK);
+    assert_eq!(unsafe { fmi2Terminate(f.c) }, OK);
+    assert_eq!(f.step(0.5, 0.5), ERROR);
+    assert!(f.last().contains("fmi2DoStep is not allowed in state Terminated"), "{}", f.last());
+    assert_eq!(f.real("elapsed"), 0.5, "the outputs of the last step can still be read");
+    assert_eq!(unsafe { fmi2Terminate(f.c) }, ERROR, "terminated once");
+}
+
+/// The test model has no Boolean variables: Boolean calls are refused by value reference, with
+/// the variable's name and type.
+#[test]
+fn booleans_are_refused_on_variables_of_another_type() {
+    let f = Fmu::new("booleans");
+    f.init(0.0);
+    let vr = Fmu::vr("k");
+    let mut b: fmi2Boolean = 7;
+    unsafe {
+        assert_eq!(fmi2GetBoolean(f.c, &vr, 1, &mut b), ERROR);
+        assert!(f.last().contains("value reference 0 (k) is a Real, not a Boolean"), "{}", f.last());
+        assert_eq!(b, 7, "nothing written");
+        assert_eq!(fmi2SetBoolean(f.c, &vr, 1, &1), ERROR);
+        assert!(f.last().contains("fmi2SetBoolean: value reference 0 (k) is a Real, not a Boolean"), "{}", f.last());
+        assert_eq!(fmi2GetBoolean(f.c, null(), 0, null_mut()), OK, "no variables, nothing to refuse");
+    }
+    assert_eq!(f.real("k"), 1.0);
+}
+
+/// fmi2GetFMUstate with a state this instance handed out overwrites it; with any other it is
+/// refused.
+#[test]
+fn get_fmu_state_overwrites_an_existing_state() {
+    let f = Fmu::new("overwrite");
+    f.init(0.0);
+    let mut state: fmi2FMUstate = null_mut();
+    assert_eq!(unsafe { fmi2GetFMUstate(f.c, &mut state) }, OK);
+    let first = state;
+    assert_eq!(f.step(0.0, 0.5), OK);
+    assert_eq!(unsafe { fmi2GetFMUstate(f.c, &mut state) }, OK);
+    assert_eq!(state, first, "the same handle, overwritten");
+    assert_eq!(f.step(0.5, 0.5), OK);
+    assert_eq!(unsafe { fmi2SetFMUstate(f.c, state) }, OK);
+    assert_eq!(f.real("elapsed"), 0.5, "the state at 0.5 s, not the one at 0");
+    let mut made_up: fmi2FMUstate = std::ptr::without_provenance_mut(0x1234_5670);
+    assert_eq!(unsafe { fmi2GetFMUstate(f.c, &mut made_up) }, ERROR);
+    assert!(f.last().contains("FMUstate was not created by this instance"), "{}", f.last());
+    assert_eq!(unsafe { fmi2FreeFMUstate(f.c, &mut state) }, OK);
+}

@@ -260,3 +260,39 @@ fn model_exchange_checks_its_own_parameter_rules() {
         "fmi3ExitInitializationMode: invalid parameters for Model Exchange: the step was refused on purpose"
     ));
 }
+
+#[test]
+fn model_exchange_enters_event_mode_again() {
+    let c = model_exchange("me3-event-mode", 0.0, 0);
+    unsafe {
+        assert_eq!(fmi3EnterContinuousTimeMode(c), fmi3Status_fmi3OK);
+        assert_eq!(fmi3SetFloat64(c, &vr("k"), 1, &2.0, 1), fmi3Status_fmi3Error, "no parameter change here");
+        assert_eq!(fmi3EnterEventMode(c), fmi3Status_fmi3OK);
+        assert_eq!(fmi3SetFloat64(c, &vr("k"), 1, &2.0, 1), fmi3Status_fmi3OK, "but at an event");
+        let mut flags = [true; 5];
+        let mut next = f64::NAN;
+        let [a, b, cc, d, e] = &mut flags;
+        assert_eq!(fmi3UpdateDiscreteStates(c, a, b, cc, d, e, &mut next), fmi3Status_fmi3OK);
+        assert_eq!(next, 1.0);
+        assert_eq!(fmi3EnterEventMode(c), fmi3Status_fmi3Error, "already in Event Mode");
+        assert!(logged("fmi3EnterEventMode is not allowed in state EventMode"));
+        fmi3FreeInstance(c);
+    }
+}
+
+#[test]
+fn null_flags_of_a_step_are_refused_by_name() {
+    let c = instantiate("cs3-null", true, &token(), false);
+    unsafe {
+        assert_eq!(fmi3EnterInitializationMode(c, false, 0.0, 0.0, false, 0.0), fmi3Status_fmi3OK);
+        assert_eq!(fmi3ExitInitializationMode(c), fmi3Status_fmi3OK);
+        let (mut terminate, mut early, mut last) = (false, false, 0.0);
+        let status = fmi3DoStep(c, 0.0, 0.5, true, null_mut(), &mut terminate, &mut early, &mut last);
+        assert_eq!(status, fmi3Status_fmi3Error);
+        assert!(logged("fmi3DoStep: argument eventHandlingNeeded must not be NULL"));
+        let mut elapsed = f64::NAN;
+        assert_eq!(fmi3GetFloat64(c, &vr("elapsed"), 1, &mut elapsed, 1), fmi3Status_fmi3OK);
+        assert_eq!(elapsed, 0.0, "refused before the step");
+        fmi3FreeInstance(c);
+    }
+}
