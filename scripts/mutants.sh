@@ -16,13 +16,16 @@
 #
 # Environment: MUTANTS_OUT (default target/mutants/<crate>-<commit>) for the results,
 # MUTANTS_TIMEOUT (default 30 s per test run), CARGO_TARGET_DIR (default target/mutants-build:
-# outside the export, reused between runs so that only the first build is slow).
+# outside the export, reused between runs so that only the first build is slow), and
+# MUTANTS_SPELL_RESULT=1: in the export, write fmi_export's alias FmiResult<T> as
+# Result<T, FmiError> (same type, same lines), so that cargo-mutants, which does not resolve
+# aliases, mutates those functions into Ok(..) instead of unviable FmiResult::new().
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
 
 if [ $# -lt 1 ] || [ "${1#-}" != "$1" ]; then
-  sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//'
+  sed -n '2,22p' "$0" | sed 's/^# \{0,1\}//'
   exit 2
 fi
 crate=$1
@@ -43,6 +46,44 @@ scratch=$(mktemp -d "${TMPDIR:-/tmp}/mutants-src.XXXXXX")
 trap 'rm -rf "$scratch"' EXIT
 
 git archive HEAD | tar -x -C "$scratch"
+if [ -n "${MUTANTS_SPELL_RESULT:-}" ]; then
+  python3 - "$scratch" <<'PY'
+import pathlib, re, sys
+
+def spell(line):
+    out, k = [], 0
+    for m in re.finditer(r"\bFmiResult\b", line):
+        if m.start() < k:
+            continue
+        out.append(line[k:m.start()])
+        b = m.end()
+        if line.startswith("<", b):
+            depth, j = 0, b
+            while True:
+                if line[j] == "<":
+                    depth += 1
+                elif line[j] == ">" and line[j - 1] != "-":
+                    depth -= 1
+                    if depth == 0:
+                        break
+                j += 1
+            out.append(f"Result<{line[b + 1:j]}, crate::status::FmiError>")
+            k = j + 1
+        else:
+            out.append("Result<(), crate::status::FmiError>")
+            k = b
+    out.append(line[k:])
+    return "".join(out)
+
+for path in pathlib.Path(sys.argv[1]).rglob("*.rs"):
+    text = path.read_text()
+    if "FmiResult" not in text:
+        continue
+    lines = text.split("\n")
+    keep = re.compile(r"\s*(//|(pub )?(use|type) )")
+    path.write_text("\n".join(l if keep.match(l) else spell(l) for l in lines))
+PY
+fi
 cat > "$scratch/failfast-runner.sh" <<'SH'
 #!/bin/sh
 # libtest's --fail-fast (unstable; RUSTC_BOOTSTRAP reaches the test binary only)
