@@ -111,11 +111,6 @@ impl<M: Model> Table<M> {
         self.rows.iter().enumerate().filter(|(_, r)| matches!(r.role, Role::State { .. }))
     }
 
-    /// The number of continuous states.
-    pub fn state_count(&self) -> usize {
-        self.state_rows().map(|(_, r)| r.count).sum()
-    }
-
     /// The value references of the continuous states, in state-vector order.
     pub fn state_references(&self) -> Vec<u32> {
         self.state_rows().flat_map(|(row, r)| (0..r.count as u32).map(move |k| self.offsets[row] + k)).collect()
@@ -247,7 +242,6 @@ mod tests {
     fn states_derivatives_and_indicators_in_state_vector_order() {
         let table = three_states();
         assert_eq!(table.check(), Ok(()));
-        assert_eq!(table.state_count(), 3);
         assert_eq!(table.state_references(), [1, 2, 3]);
         assert_eq!(table.indicator_references(), [4]);
         assert_eq!(table.derivative_references(), [5, 6, 7]);
