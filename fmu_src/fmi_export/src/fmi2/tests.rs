@@ -625,7 +625,7 @@ fn computed_variables_cannot_be_set() {
 fn the_shortest_header_is_read_as_one() {
     let f = Fmu::new("short-header");
     assert_eq!(f.deserialize(b"FMXS\x02\x00").0, ERROR);
-    assert!(f.last().contains("format version 2, this FMU reads version 3"), "{}", f.last());
+    assert!(f.last().contains("format version 2, this FMU reads version 4"), "{}", f.last());
     assert_eq!(f.deserialize(b"FMXS\x02").0, ERROR);
     assert!(f.last().contains("not a Decay FMU state"), "{}", f.last());
 }
