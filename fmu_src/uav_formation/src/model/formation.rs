@@ -13,6 +13,7 @@ use super::topology::{Neighbours, neighbours};
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 mod exchange;
@@ -249,8 +250,18 @@ impl<A: Aircraft> Formation<A> {
         self.environment = environment;
         self.step_start = self.time;
         let mut events = Vec::new();
-        let h = self.params.step_size;
         self.pool.start(self.params.threads);
+        match self.pool.handle() {
+            Some(pool) => pool.install(|| self.integrate_to(t_end, &mut events)),
+            None => self.integrate_to(t_end, &mut events),
+        }
+        self.update_outputs();
+        events
+    }
+
+    /// The RK4 steps of `advance`, landing on every event in between.
+    fn integrate_to(&mut self, t_end: f64, events: &mut Vec<FormationEvent>) {
+        let h = self.params.step_size;
         // Taken out for the loop, so that the right-hand side can borrow the formation.
         let mut ws = std::mem::take(&mut self.workspace);
         while self.time < t_end {
@@ -270,11 +281,9 @@ impl<A: Aircraft> Formation<A> {
                 self.state = state;
             }
             self.time = if self.time + dt >= stop { stop } else { self.time + dt };
-            self.fire_due_events(&mut events);
+            self.fire_due_events(events);
         }
         self.workspace = ws;
-        self.update_outputs();
-        events
     }
 
     /// One standard normal sample per gust filter (u, v, w) per UAV, lost ones included (so each
@@ -378,37 +387,54 @@ impl<A: Aircraft> Formation<A> {
     fn update_outputs(&mut self) {
         let mut geometry = std::mem::take(&mut self.workspace.geometry);
         self.orbit_angles(self.time, &self.state, &mut geometry);
+        let n = self.status.len();
+        let mut uavs = std::mem::take(&mut self.outputs.uavs);
+        uavs.resize(n, UavOutputs::default());
+        // Each UAV's outputs and whether its target could be orbited (in the ranges of the
+        // threads, when there are any); then, in index order, what sums or stamps over them.
+        let mut unorbitable = std::mem::take(&mut geometry.alive);
+        unorbitable.clear();
+        unorbitable.resize(n, false);
         let angles = &geometry.angles;
-        let wind = self.environment.wind;
-        let mut objective = 0.0;
-        for i in 0..self.status.len() {
+        let fill = |i: usize, slot: &mut UavOutputs, flag: &mut bool| {
             if !self.status[i].alive {
-                self.outputs_slot(i).alive = false;
-                continue;
+                slot.alive = false; // the outputs stay frozen at the loss
+                return;
             }
+            let wind = self.environment.wind;
             let d = self.state.copies[i];
             let c = self.coordination(i, angles, &d);
             let kin = self.aircraft.kinematics(&self.state.aircraft[i], &wind);
             let OrbitCommand { commands: cmd, unorbitable } = self.commands(&kin, &angles[i], &c);
-            if unorbitable && self.unorbitable[i].is_none() {
-                self.unorbitable[i] = Some(self.time);
-            }
-            let (en, ep) = (c.error_next.unwrap_or(0.0), c.error_prev.unwrap_or(0.0));
-            objective += 0.25 * (en * en + ep * ep);
-            *self.outputs_slot(i) = UavOutputs {
+            *flag = unorbitable;
+            *slot = UavOutputs {
                 aircraft: self.aircraft.report(&self.state.aircraft[i], &cmd, &wind),
                 phase: angles[i].phi,
                 radius: angles[i].distance,
                 speed_cmd: c.speed_cmd,
                 interaction: c.interaction,
                 shift_next: c.shift_next.unwrap_or(0.0),
-                error_next: en,
-                error_prev: ep,
+                error_next: c.error_next.unwrap_or(0.0),
+                error_prev: c.error_prev.unwrap_or(0.0),
                 desired_next: d.next,
                 desired_prev: d.prev,
                 alive: true,
             };
+        };
+        match self.pool.get() {
+            Some(pool) if n > 256 => pool.install(|| {
+                uavs.par_iter_mut().zip(unorbitable.par_iter_mut()).enumerate().for_each(|(i, (s, f))| fill(i, s, f))
+            }),
+            _ => uavs.iter_mut().zip(unorbitable.iter_mut()).enumerate().for_each(|(i, (s, f))| fill(i, s, f)),
         }
+        let mut objective = 0.0;
+        for (i, u) in uavs.iter().enumerate().filter(|(i, _)| self.status[*i].alive) {
+            if unorbitable[i] && self.unorbitable[i].is_none() {
+                self.unorbitable[i] = Some(self.time);
+            }
+            objective += 0.25 * (u.error_next * u.error_next + u.error_prev * u.error_prev);
+        }
+        self.outputs.uavs = uavs;
         let alive = || self.outputs.uavs.iter().filter(|u| u.alive);
         let count = alive().count();
         let formation_speed =
@@ -416,14 +442,8 @@ impl<A: Aircraft> Formation<A> {
         self.outputs.alive_count = count as i32;
         self.outputs.formation_speed = formation_speed;
         self.outputs.objective = objective;
+        geometry.alive = unorbitable;
         self.workspace.geometry = geometry;
-    }
-
-    fn outputs_slot(&mut self, i: usize) -> &mut UavOutputs {
-        if self.outputs.uavs.len() <= i {
-            self.outputs.uavs.resize(i + 1, UavOutputs::default());
-        }
-        &mut self.outputs.uavs[i]
     }
 }
 

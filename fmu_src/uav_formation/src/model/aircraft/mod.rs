@@ -129,7 +129,7 @@ pub struct AircraftReport {
 }
 
 /// An aircraft model with its own named continuous state (including autopilot integrators).
-pub trait Aircraft: Clone + Debug + Serialize + DeserializeOwned + PartialEq + Sync {
+pub trait Aircraft: Clone + Debug + Serialize + DeserializeOwned + PartialEq + Send + Sync {
     type State: StateVector + Debug + PartialEq + Serialize + DeserializeOwned + Send + Sync;
 
     /// The commanded direction this aircraft flies: the guidance computes only that one in the

@@ -34,6 +34,13 @@ impl Pool {
     pub(super) fn get(&self) -> Option<&ThreadPool> {
         self.started.as_ref().and_then(|(_, pool)| pool.as_deref())
     }
+
+    /// A handle on the pool, to run a whole step inside it: the stages' parallel loops then start
+    /// from one of its own threads, which stay awake between them, instead of waking the pool
+    /// from outside twice per stage.
+    pub(super) fn handle(&self) -> Option<Arc<ThreadPool>> {
+        self.started.as_ref().and_then(|(_, pool)| pool.clone())
+    }
 }
 
 impl PartialEq for Pool {
