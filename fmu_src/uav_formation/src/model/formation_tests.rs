@@ -353,3 +353,26 @@ fn threads_give_the_same_bits() {
     let one = run(1, UavModelKind::SixDof, 600, 0.5);
     assert!(run(2, UavModelKind::SixDof, 600, 0.5) == one, "six_dof, 2 threads");
 }
+
+/// `threads` starts one pool of that many threads on the first step and keeps it (the results do
+/// not show whether the threads run: they are the same bits, `threads_give_the_same_bits`); one
+/// thread has no pool; 0 is one per core; the pool the steps run in is the one the stages use.
+#[test]
+fn threads_start_one_pool_of_that_many_threads_and_keep_it() {
+    let env = Environment::default();
+    let mut f = start(FormationParams { threads: 2, ..kinematic(300) });
+    assert!(f.pool.get().is_none(), "started by the first step, not before");
+    f.advance(0.1, env);
+    let pool = f.pool.handle().expect("a pool for 2 threads");
+    assert_eq!(pool.current_num_threads(), 2);
+    assert!(f.pool.get().is_some_and(|p| std::ptr::eq(p, &*pool)), "the steps' pool is the stages' pool");
+    f.advance(0.2, env);
+    assert!(f.pool.handle().is_some_and(|p| std::sync::Arc::ptr_eq(&p, &pool)), "kept across steps");
+    let mut one = start(FormationParams { threads: 1, ..kinematic(300) });
+    one.advance(0.1, env);
+    assert!(one.pool.get().is_none() && one.pool.handle().is_none(), "one thread: no pool");
+    let mut all = start(FormationParams { threads: 0, ..kinematic(300) });
+    all.advance(0.1, env);
+    let cores = std::thread::available_parallelism().map_or(1, usize::from);
+    assert_eq!(all.pool.get().map_or(1, |p| p.current_num_threads()), cores, "0 = one per core");
+}
