@@ -7,7 +7,7 @@
 use rayon::{ThreadPool, ThreadPoolBuilder};
 use std::sync::Arc;
 
-#[derive(Clone, Default)]
+#[derive(Clone, Debug, Default)]
 pub(super) struct Pool {
     /// The thread count asked for when the pool was started, and the pool (`None` on one thread).
     started: Option<(i32, Option<Arc<ThreadPool>>)>,
@@ -47,11 +47,5 @@ impl PartialEq for Pool {
     /// Always equal: the threads are not part of a formation's value.
     fn eq(&self, _: &Self) -> bool {
         true
-    }
-}
-
-impl std::fmt::Debug for Pool {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "Pool({:?} threads)", self.get().map_or(1, ThreadPool::current_num_threads))
     }
 }
