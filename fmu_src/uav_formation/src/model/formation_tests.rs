@@ -376,3 +376,21 @@ fn threads_start_one_pool_of_that_many_threads_and_keep_it() {
     let cores = std::thread::available_parallelism().map_or(1, usize::from);
     assert_eq!(all.pool.get().map_or(1, |p| p.current_num_threads()), cores, "0 = one per core");
 }
+
+/// The ranges of a stage (stage.rs): all UAVs in one range on one thread or up to 256 UAVs;
+/// otherwise four ranges per thread, at least 256 UAVs each and a multiple of the lane width.
+/// (The results are the same with any split; this pins the split that pays.)
+#[test]
+fn a_stage_splits_into_four_ranges_per_thread_of_at_least_256_uavs() {
+    let env = Environment::default();
+    let mut one = start(FormationParams { threads: 1, ..kinematic(300) });
+    one.advance(0.1, env);
+    assert_eq!((one.chunk(300), one.chunk(10_000)), (300, 10_000), "one thread: one range");
+    let mut two = start(FormationParams { threads: 2, ..kinematic(300) });
+    two.advance(0.1, env);
+    assert_eq!(two.chunk(100), 100, "256 UAVs or fewer: one range");
+    assert_eq!(two.chunk(256), 256);
+    assert_eq!(two.chunk(300), 256, "at least 256 UAVs per range");
+    assert_eq!(two.chunk(10_000), 1252, "10,000 / (4 x 2) = 1250, rounded up to a multiple of 4");
+    assert_eq!(two.chunk(40_001), 5004);
+}

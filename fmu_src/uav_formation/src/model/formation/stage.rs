@@ -19,7 +19,7 @@ const MIN_CHUNK: usize = 256;
 impl<A: Aircraft> Formation<A> {
     /// UAVs per range: all of them on one thread; otherwise a few ranges per thread, a multiple
     /// of the lane width.
-    fn chunk(&self, n: usize) -> usize {
+    pub(super) fn chunk(&self, n: usize) -> usize {
         match &self.pool.get() {
             Some(pool) if n > MIN_CHUNK => {
                 n.div_ceil(4 * pool.current_num_threads()).max(MIN_CHUNK).next_multiple_of(4)
