@@ -8,6 +8,7 @@ pub mod error;
 pub mod formation;
 pub mod guidance;
 pub mod integrator;
+pub mod lanes;
 pub mod outputs;
 pub mod params;
 pub mod phase;

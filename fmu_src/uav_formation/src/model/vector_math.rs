@@ -1,34 +1,159 @@
-//! The transcendental functions of the RK4 stages, four UAVs at a time: `wide`'s `f64x4`
-//! arctangent and sine/cosine (Agner Fog's vector class library, Cephes' rational and polynomial
-//! approximations), branch-free, so that a stage evaluates them over the formation in lanes
-//! instead of calling the platform's libm once per UAV.
+//! The transcendental functions of the RK4 stages, written once over `Real` (`lanes.rs`), so
+//! that the stage evaluates them four UAVs at a time and a single UAV (the outputs, Model
+//! Exchange) gets the same bits: arctangent and sine/cosine by Cephes' rational and polynomial
+//! approximations in the branch-free form of Agner Fog's vector class library
+//! (`vectormath_trig.h`), the form the `wide` crate uses too.
 //!
-//! Every lane computes the same operations, so the scalar functions below (one value in lane 0)
-//! give the same bits as the batched ones: the outputs at communication points, the stage's
-//! derivative and any split of the UAVs (threads) agree bit for bit. Against the platform's libm
-//! the values are within a few ulps (the tests below bound the error); the results of a run are
-//! then the same equations with other roundings (docs/performance.md).
+//! Why not `wide`: it picks its instruction set when it is compiled, so the portable build
+//! would never run it four-wide; written over `Real`, the same source compiles to SSE2 and, in
+//! the stage's AVX2 version, to four-wide instructions, with the same bits (no fused
+//! multiply-add: every operation is a correctly rounded IEEE one or an exact selection).
+//!
+//! Against the platform's libm the values are within 2 ulps (the tests bound the error); the
+//! domain is what the model meets: finite numbers, |x| < 2^50 for sine and cosine (larger ones
+//! go to libm, lane by lane; infinite or NaN inputs give NaN).
 
-use wide::f64x4;
+use super::lanes::{F64x4, LANES, Real};
+use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
-const LANES: usize = 4;
+/// Horner-like evaluation c0 + c1 x + ... + c4 x^4 in VCL's order (`polynomial_4`).
+#[inline(always)]
+fn polynomial_4<T: Real>(x: T, c: [f64; 5]) -> T {
+    let s = T::splat;
+    let (x2, x4) = (x * x, x * x * (x * x));
+    (s(c[3]) * x + s(c[2])) * x2 + (s(c[1]) * x + s(c[0])) + s(c[4]) * x4
+}
 
-/// The chunks of `x` as lanes, the last one padded with `pad` (a value at which the caller's
-/// function is defined), with the number of real values in each.
-fn lanes(x: &[f64], pad: f64) -> impl Iterator<Item = (f64x4, usize)> + '_ {
-    x.chunks(LANES).map(move |c| {
-        let mut lane = [pad; LANES];
-        lane[..c.len()].copy_from_slice(c);
-        (f64x4::from_array(lane), c.len())
-    })
+/// c0 + c1 x + ... + c4 x^4 + x^5 (`polynomial_5n`: a monic fifth degree).
+#[inline(always)]
+fn polynomial_5n<T: Real>(x: T, c: [f64; 5]) -> T {
+    let s = T::splat;
+    let (x2, x4) = (x * x, x * x * (x * x));
+    x2 * (x * s(c[3]) + s(c[2])) + (x4 * (s(c[4]) + x) + (x * s(c[1]) + s(c[0])))
+}
+
+/// c0 + c1 x + ... + c5 x^5 (`polynomial_5`).
+#[inline(always)]
+fn polynomial_5<T: Real>(x: T, c: [f64; 6]) -> T {
+    let s = T::splat;
+    let (x2, x4) = (x * x, x * x * (x * x));
+    (s(c[3]) * x + s(c[2])) * x2 + ((s(c[5]) * x + s(c[4])) * x4 + (s(c[1]) * x + s(c[0])))
+}
+
+/// atan(t) for t >= 0 (Cephes atan.c): t reduced to |z| <= tan(pi/8) by
+/// z = t (t < 0.66), (t - 1)/(t + 1) (up to tan(3 pi/8) = 1 + sqrt 2), -1/t (beyond),
+/// with pi/4 or pi/2 (and the low bits of pi/2) added back.
+#[inline(always)]
+fn atan_nonnegative<T: Real>(t: T) -> T {
+    const MORE_BITS: f64 = 6.123233995736765886130E-17; // pi/2 - FRAC_PI_2
+    const P: [f64; 5] = [
+        -6.485021904942025371773E1,
+        -1.228866684490136173410E2,
+        -7.500855792314704667340E1,
+        -1.615753718733365076637E1,
+        -8.750608600031904122785E-1,
+    ];
+    const Q: [f64; 5] = [
+        1.945506571482613964425E2,
+        4.853903996359136964868E2,
+        4.328810604912902668951E2,
+        1.650270098316988542046E2,
+        2.485846490142306297962E1,
+    ];
+    let s = T::splat;
+    let (zero, one) = (s(0.0), s(1.0));
+    let not_big = t.le(s(std::f64::consts::SQRT_2 + 1.0));
+    let not_small = t.ge(s(0.66));
+    let base = T::select(not_small, T::select(not_big, s(FRAC_PI_4), s(FRAC_PI_2)), zero);
+    let fac = T::select(not_small, T::select(not_big, s(MORE_BITS * 0.5), s(MORE_BITS)), zero);
+    let a = T::select(not_big, t, zero);
+    let a = T::select(not_small, a - one, a);
+    let b = T::select(not_big, one, zero);
+    let b = T::select(not_small, b + t, b);
+    let z = a / b;
+    let zz = z * z;
+    let re = polynomial_4(zz, P) / polynomial_5n(zz, Q) * (z * zz) + z;
+    re + (base + fac)
+}
+
+/// atan(x).
+#[inline(always)]
+pub fn atan<T: Real>(x: T) -> T {
+    let re = atan_nonnegative(x.abs());
+    T::select(x.sign_bit(), -re, re)
+}
+
+/// atan2(y, x) in (-pi, pi], with atan2(+-0, +-0) = +-0 or +-pi by the signs as libm.
+#[inline(always)]
+pub fn atan2<T: Real>(y: T, x: T) -> T {
+    let (x1, y1) = (x.abs(), y.abs());
+    let swap = y1.gt(x1);
+    let (num, den) = (T::select(swap, x1, y1), T::select(swap, y1, x1));
+    let re = atan_nonnegative(num / den); // 0/0 when both are zero: replaced below
+    let zero = T::splat(0.0);
+    let re = T::select(x.eq(zero) & y.eq(zero), zero, re);
+    let re = T::select(swap, T::splat(FRAC_PI_2) - re, re);
+    let re = T::select(x.sign_bit(), T::splat(PI) - re, re);
+    T::select(y.sign_bit(), -re, re)
+}
+
+/// (sin x, cos x) (Cephes sin.c): x reduced by the nearest multiple q of pi/2 in three parts
+/// (Cody-Waite), the two polynomials on [-pi/4, pi/4], swapped and signed by q mod 4.
+#[inline(always)]
+pub fn sin_cos<T: Real>(x: T) -> (T, T) {
+    const SIN: [f64; 6] = [
+        -1.66666666666666307295E-1,
+        8.33333333332211858878E-3,
+        -1.98412698295895385996E-4,
+        2.75573136213857245213E-6,
+        -2.50507477628578072866E-8,
+        1.58962301576546568060E-10,
+    ];
+    const COS: [f64; 6] = [
+        4.16666666666665929218E-2,
+        -1.38888888888730564116E-3,
+        2.48015872888517045348E-5,
+        -2.75573141792967388112E-7,
+        2.08757008419747316778E-9,
+        -1.13585365213876817300E-11,
+    ];
+    const DP: [f64; 3] =
+        [7.853981554508209228515625E-1 * 2., 7.94662735614792836714E-9 * 2., 3.06161699786838294307E-17 * 2.];
+    // Adding 1.5 2^52 rounds to an integer (to nearest, ties to even: the spacing there is 1)
+    // and leaves that integer q in the low bits of the sum, for q < 2^51.
+    const ROUNDER: f64 = 1.5 * (1u64 << 52) as f64;
+    const LARGEST: f64 = (1u64 << 50) as f64;
+    let s = T::splat;
+    let xa = x.abs();
+    let shifted = xa * s(2.0 / PI) + s(ROUNDER);
+    let y = shifted - s(ROUNDER);
+    let r = xa - y * s(DP[0]);
+    let r = r - y * s(DP[1]);
+    let r = r - y * s(DP[2]);
+    let r2 = r * r;
+    let ps = polynomial_5(r2, SIN);
+    let pc = polynomial_5(r2, COS);
+    let sin_r = (r * r2) * ps + r;
+    let cos_r = (r2 * r2) * pc + (s(1.0) - r2 * s(0.5));
+    let (odd, two) = (shifted.bit(0), shifted.bit(1));
+    let sin = T::select(odd, cos_r, sin_r);
+    let cos = T::select(odd, sin_r, cos_r);
+    let sin = T::select(two ^ x.sign_bit(), -sin, sin);
+    let cos = T::select(odd ^ two, -cos, cos);
+    let outside = !xa.lt(s(LARGEST)); // also NaN
+    if T::any(outside) {
+        return (T::select(outside, x.map(f64::sin), sin), T::select(outside, x.map(f64::cos), cos));
+    }
+    (sin, cos)
 }
 
 /// atan2(y[i], x[i]) for every i into `out`.
 pub fn atan2_into(y: &[f64], x: &[f64], out: &mut Vec<f64>) {
     debug_assert_eq!(y.len(), x.len());
     out.clear();
-    for ((a, n), (b, _)) in lanes(y, 0.0).zip(lanes(x, 1.0)) {
-        out.extend_from_slice(&a.atan2(b).to_array()[..n]);
+    for (a, b) in y.chunks(LANES).zip(x.chunks(LANES)) {
+        let v = atan2(F64x4::load(a, 0.0), F64x4::load(b, 1.0));
+        out.extend_from_slice(&v.0[..a.len()]);
     }
 }
 
@@ -36,27 +161,11 @@ pub fn atan2_into(y: &[f64], x: &[f64], out: &mut Vec<f64>) {
 pub fn sin_cos_into(x: &[f64], sin: &mut Vec<f64>, cos: &mut Vec<f64>) {
     sin.clear();
     cos.clear();
-    for (v, n) in lanes(x, 0.0) {
-        let (s, c) = v.sin_cos();
-        sin.extend_from_slice(&s.to_array()[..n]);
-        cos.extend_from_slice(&c.to_array()[..n]);
+    for c in x.chunks(LANES) {
+        let (s, co) = sin_cos(F64x4::load(c, 0.0));
+        sin.extend_from_slice(&s.0[..c.len()]);
+        cos.extend_from_slice(&co.0[..c.len()]);
     }
-}
-
-/// atan2(y, x) as [`atan2_into`] computes it.
-pub fn atan2(y: f64, x: f64) -> f64 {
-    f64x4::splat(y).atan2(f64x4::splat(x)).to_array()[0]
-}
-
-/// atan(x) in one lane.
-pub fn atan(x: f64) -> f64 {
-    f64x4::splat(x).atan().to_array()[0]
-}
-
-/// (sin x, cos x) as [`sin_cos_into`] computes them.
-pub fn sin_cos(x: f64) -> (f64, f64) {
-    let (s, c) = f64x4::splat(x).sin_cos();
-    (s.to_array()[0], c.to_array()[0])
 }
 
 #[cfg(test)]
