@@ -305,7 +305,8 @@ mod tests {
             each(a.max(b), &|x, y| Real::max(x, y))
                 && each(a.clamp(b, b + F64x4::splat(1.0)), &|x, y| x.clamp(y, y + 1.0))
         );
-        let masks: [(M64x4, fn(f64, f64) -> bool); 5] = [
+        type Comparison = fn(f64, f64) -> bool;
+        let masks: [(M64x4, Comparison); 5] = [
             (a.lt(b), |x, y| x < y),
             (a.le(b), |x, y| x <= y),
             (a.gt(b), |x, y| x > y),

@@ -13,6 +13,9 @@
 //! domain is what the model meets: finite numbers, |x| < 2^50 for sine and cosine (larger ones
 //! go to libm, lane by lane; infinite or NaN inputs give NaN).
 
+// Cephes' coefficients as published (more digits than a double holds; each rounds to its double).
+#![allow(clippy::excessive_precision)]
+
 use super::lanes::{F64x4, LANES, Real};
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
