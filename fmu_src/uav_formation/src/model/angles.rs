@@ -1,40 +1,43 @@
 //! Angle helpers of model.md ("Frames and units").
 
+use super::lanes::Real;
 use std::f64::consts::{PI, TAU};
 
 /// `a.rem_euclid(2 pi)`, the same bits, without the division of `fmod` for the angles the model
 /// wraps (within one turn of [0, 2 pi)): on [0, 2 pi) it is `a`; on [2 pi, 4 pi) `fmod` is
 /// `a - 2 pi`, which is exact there (Sterbenz: 2 pi / 2 <= a <= 2 (2 pi)); on (-2 pi, 0)
 /// `fmod` is `a` itself and `rem_euclid` adds 2 pi, the one rounding this does too. Elsewhere
-/// (and at -2 pi, where `fmod` gives -0), `rem_euclid`.
-fn rem_turn(a: f64) -> f64 {
-    if (0.0..TAU).contains(&a) {
-        a
-    } else if (TAU..2.0 * TAU).contains(&a) {
-        a - TAU
-    } else if a < 0.0 && a > -TAU {
-        a + TAU
-    } else {
-        a.rem_euclid(TAU)
-    }
+/// (and at -2 pi, where `fmod` gives -0), `rem_euclid`, lane by lane.
+#[inline(always)]
+fn rem_turn<T: Real>(a: T) -> T {
+    let (zero, tau) = (T::splat(0.0), T::splat(TAU));
+    let first = a.ge(zero) & a.lt(tau);
+    let second = a.ge(tau) & a.lt(T::splat(2.0 * TAU));
+    let below = a.lt(zero) & a.gt(-tau);
+    let fast = T::select(second, a - tau, T::select(below, a + tau, a));
+    let elsewhere = !(first | second | below);
+    if T::any(elsewhere) { T::select(elsewhere, a.map(|v| v.rem_euclid(TAU)), fast) } else { fast }
 }
 
 /// `wrap(a)`: maps an angle into (-pi, pi].
-pub fn wrap(a: f64) -> f64 {
+#[inline(always)]
+pub fn wrap<T: Real>(a: T) -> T {
     let r = rem_turn(a); // [0, 2 pi)
-    if r > PI { r - TAU } else { r }
+    T::select(r.gt(T::splat(PI)), r - T::splat(TAU), r)
 }
 
 /// `wrap2pi(a)`: maps an angle into [0, 2 pi).
-pub fn wrap2pi(a: f64) -> f64 {
+#[inline(always)]
+pub fn wrap2pi<T: Real>(a: T) -> T {
     let r = rem_turn(a);
     // rem_euclid can round up to exactly 2 pi for tiny negative inputs.
-    if r >= TAU { 0.0 } else { r }
+    T::select(r.ge(T::splat(TAU)), T::splat(0.0), r)
 }
 
 /// Shifts `a` by multiples of 2 pi so that it lies within pi of `reference`
 /// (the vector field's "unwrap chi_c to within pi of the current course", model.md section 4).
-pub fn unwrap_near(a: f64, reference: f64) -> f64 {
+#[inline(always)]
+pub fn unwrap_near<T: Real>(a: T, reference: T) -> T {
     reference + wrap(a - reference)
 }
 
@@ -62,7 +65,7 @@ mod tests {
     /// (-3 turns, 3 turns), including -0.0 and the extremes.
     #[test]
     fn rem_turn_is_rem_euclid() {
-        let check = |a: f64| assert_eq!(rem_turn(a).to_bits(), a.rem_euclid(TAU).to_bits(), "a = {a:e}");
+        let check = |a: f64| assert_eq!(rem_turn::<f64>(a).to_bits(), a.rem_euclid(TAU).to_bits(), "a = {a:e}");
         for edge in [0.0, TAU, -TAU, 2.0 * TAU, PI, -PI, 1e-300, -1e-300] {
             let mut up = edge;
             let mut down = edge;
@@ -79,7 +82,7 @@ mod tests {
         for a in [-0.0, f64::MAX, f64::MIN, f64::MIN_POSITIVE, 1e20, -1e20] {
             check(a);
         }
-        assert!(rem_turn(f64::NAN).is_nan() && rem_turn(f64::INFINITY).is_nan());
+        assert!(rem_turn::<f64>(f64::NAN).is_nan() && rem_turn::<f64>(f64::INFINITY).is_nan());
     }
 
     #[test]

@@ -392,7 +392,7 @@ impl<A: Aircraft> Formation<A> {
         uavs.resize(n, UavOutputs::default());
         // Each UAV's outputs and whether its target could be orbited (in the ranges of the
         // threads, when there are any); then, in index order, what sums or stamps over them.
-        let mut unorbitable = std::mem::take(&mut geometry.alive);
+        let mut unorbitable = std::mem::take(&mut geometry.unorbitable);
         unorbitable.clear();
         unorbitable.resize(n, false);
         let angles = &geometry.angles;
@@ -442,7 +442,7 @@ impl<A: Aircraft> Formation<A> {
         self.outputs.alive_count = count as i32;
         self.outputs.formation_speed = formation_speed;
         self.outputs.objective = objective;
-        geometry.alive = unorbitable;
+        geometry.unorbitable = unorbitable;
         self.workspace.geometry = geometry;
     }
 }

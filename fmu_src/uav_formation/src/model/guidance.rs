@@ -5,8 +5,10 @@
 
 use super::aircraft::{Commands, Kinematics, Wind};
 use super::angles::unwrap_near;
+use super::lanes::Real;
 use super::params::FormationParams;
 use super::phase::OrbitPosition;
+use super::vector_math;
 use std::f64::consts::FRAC_PI_2;
 
 /// Which commanded direction an aircraft flies (`Aircraft::STEERING`). The guidance computes
@@ -31,38 +33,40 @@ pub const ORBITABLE_FRACTION: f64 = 0.99;
 
 /// The wind triangle of the orbit for one relative direction chi_rel: with u = (cos, sin) chi_rel
 /// and a = v_t - wind, the relative speed s >= 0 that makes |a + s u| = V, and the directions and
-/// rates that follow from it (docs/guidance.md section 2).
+/// rates that follow from it (docs/guidance.md section 2). One triangle, or one per lane.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct WindTriangle {
+pub struct WindTriangle<T: Real = f64> {
     /// Relative speed s along u (m/s): the ground velocity is v + s u.
-    pub s: f64,
+    pub s: T,
     /// Course over ground minus chi_rel: the direction of v + s u relative to u (rad).
-    pub course_offset: f64,
+    pub course_offset: T,
     /// R = sqrt(V^2 - b'^2) and b' = cross(u, a): the air-relative velocity a + s u has the
     /// components (R, b') along and across u (its direction is `heading_offset`).
-    pub r: f64,
-    pub b_perp: f64,
+    pub r: T,
+    pub b_perp: T,
     /// The air-relative velocity a + s u (north, east; m/s, magnitude V): the commanded heading
     /// psi_c as a vector, R u + b' u_perp.
-    pub air_velocity: (f64, f64),
+    pub air_velocity: (T, T),
     /// d chi_c / d chi_rel.
-    pub course_gain: f64,
+    pub course_gain: T,
     /// d psi_c / d chi_rel = s / R.
-    pub heading_gain: f64,
+    pub heading_gain: T,
     /// d psi_c / dV at fixed chi_rel = -b' / (R V) (rad per m/s); 0 when saturated, where a scales
     /// with V and the heading offset does not depend on it.
-    pub heading_per_airspeed: f64,
+    pub heading_per_airspeed: T,
     /// |a| exceeded ORBITABLE_FRACTION V and was scaled down to it.
-    pub saturated: bool,
+    pub saturated: T::Mask,
 }
 
 impl WindTriangle {
     /// Air-relative heading minus chi_rel: the direction of a + s u relative to u (rad), computed
     /// on demand (no aircraft needs the angle: the kinematic one takes `air_velocity`).
     pub fn heading_offset(&self) -> f64 {
-        self.b_perp.atan2(self.r)
+        vector_math::atan2(self.b_perp, self.r)
     }
+}
 
+impl<T: Real> WindTriangle<T> {
     /// Solves the triangle for relative direction `chi_rel`, target velocity `target_velocity`
     /// and horizontal wind `wind` (north, east), at horizontal airspeed `airspeed`.
     ///
@@ -70,43 +74,49 @@ impl WindTriangle {
     /// R = sqrt(V^2 - b'^2), s = R - b; the air-relative velocity a + s u has the components
     /// (R, b') along and across u, the ground velocity v + s u the components (v.u + s, cross(u, v)).
     /// Computed this way, a = v = 0 gives s = V and offsets of exactly zero: the still-air law.
-    pub fn solve(chi_rel: f64, target_velocity: (f64, f64), wind: (f64, f64), airspeed: f64) -> Self {
-        let (sin, cos) = chi_rel.sin_cos();
+    #[inline(always)]
+    pub fn solve(chi_rel: T, target_velocity: (f64, f64), wind: (f64, f64), airspeed: T) -> Self {
+        let (sin, cos) = vector_math::sin_cos(chi_rel);
         Self::solve_along((cos, sin), target_velocity, wind, airspeed, true)
     }
 
     /// [`Self::solve`] for the unit vector u = `(cos, sin)` of chi_rel. Without `offsets` the
     /// two angles (one atan2 each) and the course gain are not computed and left NaN: what an
     /// aircraft steering by air-relative heading needs is `air_velocity` and the heading's gains.
+    /// a = v_t - wind is the same for every aircraft: its length is taken once per call.
+    #[inline(always)]
     pub fn solve_along(
-        (cos, sin): (f64, f64),
+        (cos, sin): (T, T),
         target_velocity: (f64, f64),
         wind: (f64, f64),
-        airspeed: f64,
+        airspeed: T,
         offsets: bool,
     ) -> Self {
+        let c = T::splat;
+        let zero = c(0.0);
         let raw = (target_velocity.0 - wind.0, target_velocity.1 - wind.1);
-        let limit = ORBITABLE_FRACTION * airspeed;
         let norm = raw.0.hypot(raw.1);
-        let saturated = norm > limit;
+        let limit = c(ORBITABLE_FRACTION) * airspeed;
+        let saturated = c(norm).gt(limit);
         // a, and the target velocity v = wind + a that goes with it (v_t itself when unsaturated).
-        let (a, v) = if saturated {
-            let k = limit / norm;
-            let a = (k * raw.0, k * raw.1);
-            (a, (wind.0 + a.0, wind.1 + a.1))
-        } else {
-            (raw, target_velocity)
-        };
+        let k = limit / c(norm); // not read unless saturated (norm > 0)
+        let scaled = (k * c(raw.0), k * c(raw.1));
+        let a = (T::select(saturated, scaled.0, c(raw.0)), T::select(saturated, scaled.1, c(raw.1)));
+        let v = (
+            T::select(saturated, c(wind.0) + scaled.0, c(target_velocity.0)),
+            T::select(saturated, c(wind.1) + scaled.1, c(target_velocity.1)),
+        );
         let b = a.0 * cos + a.1 * sin;
         let b_perp = cos * a.1 - sin * a.0;
         // R^2 = b^2 - |a|^2 + V^2 = V^2 - b'^2 >= V^2 (1 - fraction^2) > 0; factored for accuracy.
-        let r = ((airspeed - b_perp) * (airspeed + b_perp)).max(0.0).sqrt();
+        let r = ((airspeed - b_perp) * (airspeed + b_perp)).max(zero).sqrt();
         let s = r - b;
-        let heading_gain = if r > 0.0 { s / r } else { 1.0 };
-        let heading_per_airspeed = if saturated || r * airspeed <= 0.0 { 0.0 } else { -b_perp / (r * airspeed) };
+        let heading_gain = T::select(r.gt(zero), s / r, c(1.0));
+        let rv = r * airspeed;
+        let heading_per_airspeed = T::select(saturated | rv.le(zero), zero, -b_perp / rv);
         let air_velocity = (r * cos - b_perp * sin, r * sin + b_perp * cos);
         if !offsets {
-            let nan = f64::NAN;
+            let nan = c(f64::NAN);
             return WindTriangle {
                 s,
                 course_offset: nan,
@@ -127,10 +137,10 @@ impl WindTriangle {
         // s' cross(v, u) + s (v.u) + s^2, and cross(v, u) = -across.
         let v_dot_u = v.0 * cos + v.1 * sin;
         let numerator = s_prime * -across + s * v_dot_u + s * s;
-        let course_gain = if g2 > 0.0 { numerator / g2 } else { 0.0 };
+        let course_gain = T::select(g2.gt(zero), numerator / g2, zero);
         WindTriangle {
             s,
-            course_offset: across.atan2(along),
+            course_offset: vector_math::atan2(across, along),
             r,
             b_perp,
             air_velocity,
@@ -173,40 +183,63 @@ pub fn orbit_commands(
     wind: &Wind,
     steering: Steering,
 ) -> OrbitCommand {
+    let aircraft = Flight { horizontal_airspeed: kin.horizontal_airspeed, course: kin.course };
+    let (commands, unorbitable) = orbit_commands_in(p, orbit, aircraft, speed_cmd, target_velocity, wind, steering);
+    OrbitCommand { commands, unorbitable }
+}
+
+/// What the guidance reads from an aircraft (one, or one per lane): `Kinematics`'
+/// `horizontal_airspeed` and `course`.
+#[derive(Clone, Copy, Debug)]
+pub struct Flight<T> {
+    pub horizontal_airspeed: T,
+    pub course: T,
+}
+
+/// [`orbit_commands`] in lanes: the commands and the lanes whose target cannot be orbited.
+#[inline(always)]
+pub fn orbit_commands_in<T: Real>(
+    p: &FormationParams,
+    orbit: &OrbitPosition<T>,
+    aircraft: Flight<T>,
+    speed_cmd: T,
+    target_velocity: (f64, f64),
+    wind: &Wind,
+    steering: Steering,
+) -> (Commands<T>, T::Mask) {
+    let c = T::splat;
     let lambda = p.lambda();
-    let z = p.k_orbit * (orbit.distance - p.rho) / p.rho;
+    let z = c(p.k_orbit) * (orbit.distance - c(p.rho)) / c(p.rho);
     let wind_h = (wind.north, wind.east);
-    let v = kin.horizontal_airspeed;
+    let v = aircraft.horizontal_airspeed;
     let (tri, course) = match steering {
         Steering::Course => {
-            let chi_rel = orbit.phi + lambda * (FRAC_PI_2 + z.atan());
+            let chi_rel = orbit.phi + c(lambda) * (c(FRAC_PI_2) + vector_math::atan(z));
             let tri = WindTriangle::solve(chi_rel, target_velocity, wind_h, v);
-            (tri, unwrap_near(chi_rel + tri.course_offset, kin.course))
+            (tri, unwrap_near(chi_rel + tri.course_offset, aircraft.course))
         }
         Steering::AirHeading => {
             // u = (cos, sin)(phi + theta), theta = lambda (pi/2 + atan z): with
             // k = 1 / sqrt(1 + z^2), cos(atan z) = k and sin(atan z) = z k, so cos theta = -z k and
             // sin theta = lambda k (either lambda), and u is the radial unit vector rotated by theta.
-            let k = 1.0 / (1.0 + z * z).sqrt();
-            let (cos_t, sin_t) = (-z * k, lambda * k);
+            let k = c(1.0) / (c(1.0) + z * z).sqrt();
+            let (cos_t, sin_t) = (-z * k, c(lambda) * k);
             let (rc, rs) = orbit.radial;
             let u = (rc * cos_t - rs * sin_t, rs * cos_t + rc * sin_t);
-            (WindTriangle::solve_along(u, target_velocity, wind_h, v, false), f64::NAN)
+            (WindTriangle::solve_along(u, target_velocity, wind_h, v, false), c(f64::NAN))
         }
     };
-    let chi_rel_rate = lambda / p.rho * tri.s;
-    OrbitCommand {
-        commands: Commands {
-            airspeed: speed_cmd,
-            course,
-            air_velocity: tri.air_velocity,
-            altitude: p.altitude_cmd,
-            course_rate: chi_rel_rate * tri.course_gain,
-            heading_rate: chi_rel_rate * tri.heading_gain,
-            heading_per_airspeed: tri.heading_per_airspeed,
-        },
-        unorbitable: tri.saturated,
-    }
+    let chi_rel_rate = c(lambda / p.rho) * tri.s;
+    let commands = Commands {
+        airspeed: speed_cmd,
+        course,
+        air_velocity: tri.air_velocity,
+        altitude: c(p.altitude_cmd),
+        course_rate: chi_rel_rate * tri.course_gain,
+        heading_rate: chi_rel_rate * tri.heading_gain,
+        heading_per_airspeed: tri.heading_per_airspeed,
+    };
+    (commands, tri.saturated)
 }
 
 #[cfg(test)]

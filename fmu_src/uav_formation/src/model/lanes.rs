@@ -19,9 +19,18 @@ pub const LANES: usize = 4;
 /// A real number, or several side by side (lanes). The comparisons give masks; `select` picks
 /// per lane. Implemented by `f64` (one lane, masks are `bool`) and `F64x4`.
 pub trait Real:
-    Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self> + Neg<Output = Self>
+    Copy
+    + std::fmt::Debug
+    + PartialEq
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
 {
     type Mask: Copy
+        + std::fmt::Debug
+        + PartialEq
         + BitAnd<Output = Self::Mask>
         + BitOr<Output = Self::Mask>
         + BitXor<Output = Self::Mask>

@@ -69,10 +69,13 @@ impl Items for Sigmoid {
 }
 
 impl Sigmoid {
-    pub fn apply(self, x: f64) -> f64 {
+    /// f_sigm(x): the arctangent of `vector_math` (the one the stages take in lanes), or tanh
+    /// (libm's, lane by lane).
+    #[inline(always)]
+    pub fn apply<T: crate::model::lanes::Real>(self, x: T) -> T {
         match self {
-            Sigmoid::Atan => x.atan(),
-            Sigmoid::Tanh => x.tanh(),
+            Sigmoid::Atan => crate::model::vector_math::atan(x),
+            Sigmoid::Tanh => x.map(f64::tanh),
         }
     }
 }

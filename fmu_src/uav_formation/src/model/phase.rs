@@ -1,6 +1,7 @@
 //! The phase layer: what the paper controls (model.md section 1).
 
 use super::angles::{wrap, wrap2pi};
+use super::lanes::Real;
 use super::params::FormationParams;
 use super::vector_math;
 use serde::{Deserialize, Serialize};
@@ -22,34 +23,35 @@ pub fn orbit_angle(north: f64, east: f64, target: (f64, f64)) -> (f64, f64) {
     (vector_math::atan2(de, dn), (dn * dn + de * de).sqrt())
 }
 
-/// Where an aircraft is on its orbit around the target.
+/// Where an aircraft is on its orbit around the target (one, or one per lane).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct OrbitPosition {
+pub struct OrbitPosition<T = f64> {
     /// Orbit angle phi (rad), as `orbit_angle`.
-    pub phi: f64,
+    pub phi: T,
     /// Distance d to the target (m), as `orbit_angle`.
-    pub distance: f64,
+    pub distance: T,
     /// The unit vector from the target to the aircraft, (cos phi, sin phi) from the components
     /// ((n - c_n, e - c_e) / d; (1, 0) at the target, where phi = atan2(0, 0) = 0).
-    pub radial: (f64, f64),
+    pub radial: (T, T),
 }
 
 /// [`orbit_angle`] with the radial unit vector.
 pub fn orbit_position(north: f64, east: f64, target: (f64, f64)) -> OrbitPosition {
-    let (dn, de) = (north - target.0, east - target.1);
-    orbit_position_of((dn, de), vector_math::atan2(de, dn))
+    orbit_position_of((north - target.0, east - target.1))
 }
 
-/// The position of the offset `(dn, de)` from the target whose angle `phi` = atan2(de, dn) the
-/// caller has computed (for all UAVs at once: `vector_math::atan2_into`).
-pub fn orbit_position_of((dn, de): (f64, f64), phi: f64) -> OrbitPosition {
+/// The position of the offset `(dn, de)` from the target.
+#[inline(always)]
+pub fn orbit_position_of<T: Real>((dn, de): (T, T)) -> OrbitPosition<T> {
     let distance = (dn * dn + de * de).sqrt();
-    let radial = if distance > 0.0 { (dn / distance, de / distance) } else { (1.0, 0.0) };
-    OrbitPosition { phi, distance, radial }
+    let away = distance.gt(T::splat(0.0));
+    let radial = (T::select(away, dn / distance, T::splat(1.0)), T::select(away, de / distance, T::splat(0.0)));
+    OrbitPosition { phi: vector_math::atan2(de, dn), distance, radial }
 }
 
 /// Phase shift on the link i -> j: p = wrap2pi(lambda (phi_j - phi_i)).
-pub fn shift(lambda: f64, phi_tail: f64, phi_head: f64) -> f64 {
+#[inline(always)]
+pub fn shift<T: Real>(lambda: T, phi_tail: T, phi_head: T) -> T {
     wrap2pi(lambda * (phi_head - phi_tail))
 }
 
@@ -68,8 +70,43 @@ pub struct Coordination {
     pub speed_cmd: f64,
 }
 
+/// A neighbour's orbit angle, where `present` (its value elsewhere is not read).
+#[derive(Clone, Copy, Debug)]
+pub struct Neighbour<T: Real> {
+    pub phi: T,
+    pub present: T::Mask,
+}
+
+/// [`Coordination`] in lanes: the error of a missing neighbour is 0.
+#[derive(Clone, Copy, Debug)]
+pub struct CoordinationLanes<T> {
+    pub shift_next: T,
+    pub error_next: T,
+    pub error_prev: T,
+    pub interaction: T,
+    pub speed_cmd: T,
+}
+
 /// Agent i's errors, interaction and speed command from the orbit angles of itself and its
-/// neighbours (`None` when it has no such neighbour).
+/// neighbours and its copies `next` (dn_i) and `prev` (dp_i) of the desired shifts.
+#[inline(always)]
+pub fn coordinate_lanes<T: Real>(
+    p: &FormationParams,
+    phi: T,
+    succ: Neighbour<T>,
+    pred: Neighbour<T>,
+    (next, prev): (T, T),
+) -> CoordinationLanes<T> {
+    let (lambda, zero) = (T::splat(p.lambda()), T::splat(0.0));
+    let shift_next = shift(lambda, phi, succ.phi);
+    let error_next = T::select(succ.present, wrap(shift_next - next), zero);
+    let error_prev = T::select(pred.present, wrap(shift(lambda, pred.phi, phi) - prev), zero);
+    let interaction = error_next - error_prev;
+    CoordinationLanes { shift_next, error_next, error_prev, interaction, speed_cmd: speed_command(p, interaction) }
+}
+
+/// Agent i's errors, interaction and speed command from the orbit angles of itself and its
+/// neighbours (`None` when it has no such neighbour): [`coordinate_lanes`] in one lane.
 pub fn coordinate(
     p: &FormationParams,
     phi: f64,
@@ -77,22 +114,28 @@ pub fn coordinate(
     phi_pred: Option<f64>,
     copies: &DesiredCopies,
 ) -> Coordination {
-    let lambda = p.lambda();
-    let shift_next = phi_succ.map(|s| shift(lambda, phi, s));
-    let error_next = shift_next.map(|s| wrap(s - copies.next));
-    let error_prev = phi_pred.map(|q| wrap(shift(lambda, q, phi) - copies.prev));
-    let interaction = error_next.unwrap_or(0.0) - error_prev.unwrap_or(0.0);
-    Coordination { shift_next, error_next, error_prev, interaction, speed_cmd: speed_command(p, interaction) }
+    let neighbour = |o: Option<f64>| Neighbour { phi: o.unwrap_or(phi), present: o.is_some() };
+    let c = coordinate_lanes(p, phi, neighbour(phi_succ), neighbour(phi_pred), (copies.next, copies.prev));
+    Coordination {
+        shift_next: phi_succ.map(|_| c.shift_next),
+        error_next: phi_succ.map(|_| c.error_next),
+        error_prev: phi_pred.map(|_| c.error_prev),
+        interaction: c.interaction,
+        speed_cmd: c.speed_cmd,
+    }
 }
 
 /// V_c,i = clamp(V0 + v_f (2/pi) atan(k_theta xt_i), V_min, V_max) (model.md section 1).
-pub fn speed_command(p: &FormationParams, interaction: f64) -> f64 {
-    (p.v0 + p.v_f * FRAC_2_PI * (p.k_theta * interaction).atan()).clamp(p.v_min, p.v_max)
+#[inline(always)]
+pub fn speed_command<T: Real>(p: &FormationParams, interaction: T) -> T {
+    let s = T::splat;
+    (s(p.v0) + s(p.v_f) * s(FRAC_2_PI) * vector_math::atan(s(p.k_theta) * interaction)).clamp(s(p.v_min), s(p.v_max))
 }
 
 /// Adaptation law, paper eq. 4: dd/dt = a_s f_sigm(tau_p e) for a desired copy with error e.
-pub fn adaptation_rate(p: &FormationParams, error: f64) -> f64 {
-    p.a_s * p.sigmoid.apply(p.tau_p * error)
+#[inline(always)]
+pub fn adaptation_rate<T: Real>(p: &FormationParams, error: T) -> T {
+    T::splat(p.a_s) * p.sigmoid.apply(T::splat(p.tau_p) * error)
 }
 
 #[cfg(test)]

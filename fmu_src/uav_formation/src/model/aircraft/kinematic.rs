@@ -7,10 +7,11 @@
 //! chi_dot = g tan(phi) / V, eq. 9.14). Tracking the heading, not the ground course, is what the
 //! state can do exactly in wind: chi is air-relative (docs/guidance.md).
 
-use super::{Aircraft, AircraftReport, Commands, GustNoise, Kinematics, Lanes, Stage, Wind};
+use super::{Aircraft, AircraftReport, Commands, GustNoise, Kinematics, Wind};
 use crate::model::angles::wrap;
 use crate::model::guidance::Steering;
 use crate::model::integrator::StateVector;
+use crate::model::lanes::{F64x4, Real};
 use crate::model::params::InitialCondition;
 use crate::model::vector_math;
 use serde::{Deserialize, Serialize};
@@ -49,17 +50,17 @@ impl Default for KinematicAircraft {
     }
 }
 
-/// The kinematic model's state.
+/// The kinematic model's state (of one aircraft, or one per lane in the RK4 stages).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct KinematicState {
-    pub north: f64,
-    pub east: f64,
-    pub altitude: f64,
+pub struct KinematicState<T = f64> {
+    pub north: T,
+    pub east: T,
+    pub altitude: T,
     /// Airspeed V (m/s).
-    pub airspeed: f64,
+    pub airspeed: T,
     /// Heading chi (rad): the direction of the air-relative velocity; the course when there is
     /// no wind.
-    pub chi: f64,
+    pub chi: T,
 }
 
 impl StateVector for KinematicState {
@@ -75,54 +76,49 @@ impl StateVector for KinematicState {
 }
 
 impl KinematicAircraft {
-    /// Ground velocity (north, east) = V (cos chi, sin chi) + wind (model.md 5.1), from
-    /// `(sin chi, cos chi)`.
-    fn ground_velocity(x: &KinematicState, (sin, cos): (f64, f64), wind: &Wind) -> (f64, f64) {
-        (x.airspeed * cos + wind.north, x.airspeed * sin + wind.east)
-    }
-
-    /// The heading error wrap(psi_c - chi) as the angle from the heading's unit vector
-    /// (cos chi, sin chi) to the commanded air velocity: atan2 of their cross and dot products,
-    /// returned as (cross, dot) for the caller's arctangent.
-    fn heading_error_vector((sin, cos): (f64, f64), cmd: &Commands) -> (f64, f64) {
+    /// The state's rate (model.md 5.1), written once for one aircraft or a lane of them:
+    /// n' = V cos chi + w_n, e' = V sin chi + w_e, h' = climb - w_d, V' = b_Va (V_c - V), and
+    /// chi' the bank-limited heading law of `turn_rate`. The heading error wrap(psi_c - chi) is
+    /// the angle from the heading's unit vector (cos chi, sin chi) to the commanded air velocity,
+    /// atan2 of their cross and dot products (no angle to unwrap).
+    #[inline(always)]
+    fn rate<T: Real>(&self, x: &KinematicState<T>, cmd: &Commands<T>, wind: &Wind) -> KinematicState<T> {
+        let c = T::splat;
+        let (sin, cos) = vector_math::sin_cos(x.chi);
         let (an, ae) = cmd.air_velocity;
-        (cos * ae - sin * an, cos * an + sin * ae)
+        let error = vector_math::atan2(cos * ae - sin * an, cos * an + sin * ae);
+        let airspeed_rate = self.airspeed_rate(x, cmd);
+        KinematicState {
+            north: x.airspeed * cos + c(wind.north),
+            east: x.airspeed * sin + c(wind.east),
+            altitude: self.climb_rate(x, cmd) - c(wind.down),
+            airspeed: airspeed_rate,
+            chi: self.turn_rate(x, cmd, error, airspeed_rate),
+        }
     }
 
     /// Heading rate for the heading error `error`: first-order tracking of the commanded
     /// air-relative heading plus its rate feed-forward (along the orbit, and from this model's
     /// own airspeed rate), bank-angle limited.
-    fn turn_rate(&self, x: &KinematicState, cmd: &Commands, error: f64) -> f64 {
-        let limit = GRAVITY * self.tan_max_roll / x.airspeed.max(1.0); // chi_dot = g tan(phi)/V
-        let feed_forward = cmd.heading_per_airspeed * self.airspeed_rate(x, cmd);
-        (self.b_heading * error + cmd.heading_rate + feed_forward).clamp(-limit, limit)
-    }
-
-    /// [`Self::turn_rate`] of the state's own heading error.
-    fn heading_rate(&self, x: &KinematicState, cmd: &Commands) -> f64 {
-        let (cross, dot) = Self::heading_error_vector(vector_math::sin_cos(x.chi), cmd);
-        self.turn_rate(x, cmd, vector_math::atan2(cross, dot))
-    }
-
-    /// The state's rate given sin/cos of its heading and its heading error.
-    fn rate(&self, x: &KinematicState, cmd: &Commands, wind: &Wind, sin_cos: (f64, f64), error: f64) -> KinematicState {
-        let (vn, ve) = Self::ground_velocity(x, sin_cos, wind);
-        KinematicState {
-            north: vn,                                     // n' = V cos chi + w_n
-            east: ve,                                      // e' = V sin chi + w_e
-            altitude: self.climb_rate(x, cmd) - wind.down, // h' = -p_d'
-            airspeed: self.airspeed_rate(x, cmd),          // V' = b_Va (V_c - V)
-            chi: self.turn_rate(x, cmd, error),
-        }
+    #[inline(always)]
+    fn turn_rate<T: Real>(&self, x: &KinematicState<T>, cmd: &Commands<T>, error: T, airspeed_rate: T) -> T {
+        let c = T::splat;
+        let limit = c(GRAVITY * self.tan_max_roll) / x.airspeed.max(c(1.0)); // chi_dot = g tan(phi)/V
+        let feed_forward = cmd.heading_per_airspeed * airspeed_rate;
+        (c(self.b_heading) * error + cmd.heading_rate + feed_forward).clamp(-limit, limit)
     }
 
     /// V' = b_Va (V_c - V).
-    fn airspeed_rate(&self, x: &KinematicState, cmd: &Commands) -> f64 {
-        self.b_airspeed * (cmd.airspeed - x.airspeed)
+    #[inline(always)]
+    fn airspeed_rate<T: Real>(&self, x: &KinematicState<T>, cmd: &Commands<T>) -> T {
+        T::splat(self.b_airspeed) * (cmd.airspeed - x.airspeed)
     }
 
-    fn climb_rate(&self, x: &KinematicState, cmd: &Commands) -> f64 {
-        (self.b_altitude * (cmd.altitude - x.altitude)).clamp(-self.max_climb_rate, self.max_climb_rate)
+    /// h' = b_h (h_c - h), limited to +-max_climb_rate.
+    #[inline(always)]
+    fn climb_rate<T: Real>(&self, x: &KinematicState<T>, cmd: &Commands<T>) -> T {
+        let c = T::splat;
+        (c(self.b_altitude) * (cmd.altitude - x.altitude)).clamp(c(-self.max_climb_rate), c(self.max_climb_rate))
     }
 }
 
@@ -135,29 +131,38 @@ impl Aircraft for KinematicAircraft {
     }
 
     fn derivative(&self, x: &KinematicState, cmd: &Commands, wind: &Wind, _noise: &GustNoise) -> KinematicState {
-        let sin_cos = vector_math::sin_cos(x.chi);
-        let (cross, dot) = Self::heading_error_vector(sin_cos, cmd);
-        self.rate(x, cmd, wind, sin_cos, vector_math::atan2(cross, dot))
+        self.rate(x, cmd, wind)
     }
 
-    /// The sine/cosine of every heading and the arctangent of every heading error in lanes
-    /// (`vector_math`: the same values as `derivative`'s, bit for bit); the rest UAV by UAV.
-    fn derivatives(&self, stage: &Stage<'_, KinematicState>, lanes: &mut Lanes, out: &mut [KinematicState]) {
-        let Lanes { a: chi, b: sin, c: cos, d: cross, e: dot, f: error } = lanes;
-        chi.clear();
-        chi.extend(stage.states.iter().map(|x| x.chi));
-        vector_math::sin_cos_into(chi, sin, cos);
-        cross.clear();
-        dot.clear();
-        for (i, cmd) in stage.commands.iter().enumerate() {
-            let (c, d) = Self::heading_error_vector((sin[i], cos[i]), cmd);
-            cross.push(c);
-            dot.push(d);
-        }
-        vector_math::atan2_into(cross, dot, error);
-        for (i, (x, out)) in stage.states.iter().zip(out).enumerate() {
-            *out = if stage.alive[i] {
-                self.rate(x, &stage.commands[i], stage.wind, (sin[i], cos[i]), error[i])
+    /// `rate` in lanes: the same operations as `derivative`'s, so the same bits.
+    fn derivatives_block(
+        &self,
+        xs: &[KinematicState],
+        cmd: &Commands<F64x4>,
+        wind: &Wind,
+        _noise: &[GustNoise],
+        alive: &[bool],
+        out: &mut [KinematicState],
+    ) {
+        let n = xs.len();
+        let lanes = |f: fn(&KinematicState) -> f64, pad: f64| F64x4::gather(n, pad, |k| f(&xs[k]));
+        let x = KinematicState {
+            north: lanes(|x| x.north, 0.0),
+            east: lanes(|x| x.east, 0.0),
+            altitude: lanes(|x| x.altitude, 0.0),
+            airspeed: lanes(|x| x.airspeed, 1.0),
+            chi: lanes(|x| x.chi, 0.0),
+        };
+        let r = self.rate(&x, cmd, wind);
+        for (k, (x, out)) in xs.iter().zip(out).enumerate() {
+            *out = if alive[k] {
+                KinematicState {
+                    north: r.north.lane(k),
+                    east: r.east.lane(k),
+                    altitude: r.altitude.lane(k),
+                    airspeed: r.airspeed.lane(k),
+                    chi: r.chi.lane(k),
+                }
             } else {
                 x.add_scaled(-1.0, x)
             };
@@ -165,7 +170,8 @@ impl Aircraft for KinematicAircraft {
     }
 
     fn kinematics(&self, x: &KinematicState, wind: &Wind) -> Kinematics {
-        let (vn, ve) = Self::ground_velocity(x, vector_math::sin_cos(x.chi), wind);
+        let (sin, cos) = vector_math::sin_cos(x.chi);
+        let (vn, ve) = (x.airspeed * cos + wind.north, x.airspeed * sin + wind.east);
         Kinematics { course: ve.atan2(vn), groundspeed: vn.hypot(ve), ..self.stage_kinematics(x, wind) }
     }
 
@@ -186,7 +192,7 @@ impl Aircraft for KinematicAircraft {
     /// heading is chi; the kinematic model has no actuators, so throttle, elevator and aileron are 0.
     fn report(&self, x: &KinematicState, cmd: &Commands, wind: &Wind) -> AircraftReport {
         let k = self.kinematics(x, wind);
-        let chi_dot = self.heading_rate(x, cmd);
+        let chi_dot = self.rate(x, cmd, wind).chi;
         let climb = self.climb_rate(x, cmd);
         AircraftReport {
             motion: k,

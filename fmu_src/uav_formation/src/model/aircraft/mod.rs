@@ -6,6 +6,7 @@ pub mod six_dof;
 
 use super::guidance::Steering;
 use super::integrator::StateVector;
+use super::lanes::F64x4;
 use super::params::InitialCondition;
 use serde::{Serialize, de::DeserializeOwned};
 use std::fmt::Debug;
@@ -13,28 +14,29 @@ use std::fmt::Debug;
 /// What the guidance asks of one aircraft (guidance.rs; docs/guidance.md). Each model tracks the
 /// direction it can fly: the kinematic model the air-relative heading, the 6-DOF autopilot the
 /// ground course; both come with the rate feed-forward that makes the orbit an exact steady state.
+/// One aircraft's commands, or one per lane (`Commands<F64x4>`: the RK4 stages).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Commands {
+pub struct Commands<T = f64> {
     /// Commanded airspeed V_c (m/s), from the phase layer.
-    pub airspeed: f64,
+    pub airspeed: T,
     /// Commanded course over ground chi_c (rad), unwrapped to within pi of the current course.
-    pub course: f64,
+    pub course: T,
     /// Commanded horizontal air-relative velocity (north, east; m/s, of magnitude V): its
     /// direction is the commanded air-relative heading psi_c. A vector, so that an aircraft takes
     /// its heading error as one angle between two vectors (the kinematic model), without
     /// unwrapping angles.
-    pub air_velocity: (f64, f64),
+    pub air_velocity: (T, T),
     /// Commanded altitude h_c (m).
-    pub altitude: f64,
+    pub altitude: T,
     /// Feed-forward of the commanded course's rate, d chi_c / dt along the desired orbit (rad/s).
-    pub course_rate: f64,
+    pub course_rate: T,
     /// Feed-forward of the commanded heading's rate, d psi_c / dt along the desired orbit (rad/s),
     /// at constant airspeed.
-    pub heading_rate: f64,
+    pub heading_rate: T,
     /// d psi_c / dV (rad per m/s): how the commanded heading moves with the aircraft's airspeed in
     /// a wind triangle (0 without target velocity and wind). A model that knows its airspeed rate
     /// V' adds `heading_per_airspeed * V'` to `heading_rate` (the kinematic model does).
-    pub heading_per_airspeed: f64,
+    pub heading_per_airspeed: T,
 }
 
 impl Commands {
@@ -52,26 +54,19 @@ impl Commands {
     }
 }
 
-/// A range of UAVs in one RK4 stage, as `Aircraft::derivatives` sees it: UAV i's state, its
-/// commands, its gust noise (`noise` empty: none) and whether it is alive.
-pub struct Stage<'a, S> {
-    pub states: &'a [S],
-    pub commands: &'a [Commands],
-    pub wind: &'a Wind,
-    pub noise: &'a [GustNoise],
-    pub alive: &'a [bool],
-}
-
-/// Scratch lanes of an aircraft model's batched stage (`Aircraft::derivatives`): a few vectors
-/// of one value per UAV, kept by the formation so that a stage allocates nothing.
-#[derive(Clone, Debug, Default)]
-pub struct Lanes {
-    pub a: Vec<f64>,
-    pub b: Vec<f64>,
-    pub c: Vec<f64>,
-    pub d: Vec<f64>,
-    pub e: Vec<f64>,
-    pub f: Vec<f64>,
+impl Commands<F64x4> {
+    /// The commands in lane `k`.
+    pub fn lane(&self, k: usize) -> Commands {
+        Commands {
+            airspeed: self.airspeed.lane(k),
+            course: self.course.lane(k),
+            air_velocity: (self.air_velocity.0.lane(k), self.air_velocity.1.lane(k)),
+            altitude: self.altitude.lane(k),
+            course_rate: self.course_rate.lane(k),
+            heading_rate: self.heading_rate.lane(k),
+            heading_per_airspeed: self.heading_per_airspeed.lane(k),
+        }
+    }
 }
 
 /// Steady wind in NED (m/s): the FMU inputs `wind_north`, `wind_east`, `wind_down`.
@@ -150,15 +145,22 @@ pub trait Aircraft: Clone + Debug + Serialize + DeserializeOwned + PartialEq + S
     /// kinematic model ignores `noise`).
     fn derivative(&self, x: &Self::State, cmd: &Commands, wind: &Wind, noise: &GustNoise) -> Self::State;
 
-    /// `derivative` of every UAV of `stage` into `out[i]`; a UAV that is not alive is frozen (an
-    /// exact zero rate, x - x). The same values as `derivative` one by one, which the default
-    /// does; a model may take its transcendental functions over the UAVs in lanes
-    /// (`vector_math`), with `lanes` as scratch.
-    fn derivatives(&self, stage: &Stage<'_, Self::State>, lanes: &mut Lanes, out: &mut [Self::State]) {
-        let _ = lanes;
-        for (i, (x, out)) in stage.states.iter().zip(out).enumerate() {
-            *out = if stage.alive[i] {
-                self.derivative(x, &stage.commands[i], stage.wind, stage.noise.get(i).unwrap_or(&GustNoise::ZERO))
+    /// `derivative` of up to `LANES` UAVs at once: `xs[k]` under the commands in lane k and the
+    /// gust noise `noise[k]` (`noise` empty: none), into `out[k]`; a UAV that is not `alive[k]` is
+    /// frozen (an exact zero rate, x - x). The same values as `derivative` one by one, which the
+    /// default does; a model may evaluate its equations in the lanes (`lanes::Real`).
+    fn derivatives_block(
+        &self,
+        xs: &[Self::State],
+        cmd: &Commands<F64x4>,
+        wind: &Wind,
+        noise: &[GustNoise],
+        alive: &[bool],
+        out: &mut [Self::State],
+    ) {
+        for (k, (x, out)) in xs.iter().zip(out).enumerate() {
+            *out = if alive[k] {
+                self.derivative(x, &cmd.lane(k), wind, noise.get(k).unwrap_or(&GustNoise::ZERO))
             } else {
                 x.add_scaled(-1.0, x)
             };

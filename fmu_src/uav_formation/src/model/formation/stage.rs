@@ -8,9 +8,14 @@
 
 use super::workspace::Geometry;
 use super::{Formation, FormationState};
-use crate::model::aircraft::{Aircraft, Commands, GustNoise, Kinematics, Lanes, Stage};
-use crate::model::phase::{DesiredCopies, OrbitPosition, adaptation_rate, orbit_position_of};
-use crate::model::vector_math::atan2_into;
+use crate::model::aircraft::{Aircraft, GustNoise, Kinematics};
+use crate::model::guidance::{Flight, orbit_commands_in};
+use crate::model::lanes::{F64x4, LANES, M64x4, Real};
+use crate::model::phase::{
+    Coordination, CoordinationLanes, DesiredCopies, Neighbour, OrbitPosition, adaptation_rate, coordinate_lanes,
+    orbit_position_of,
+};
+use crate::model::topology::Neighbours;
 use rayon::prelude::*;
 
 /// Smallest range of UAVs worth a task of its own (a few microseconds of work).
@@ -28,27 +33,25 @@ impl<A: Aircraft> Formation<A> {
         }
     }
 
-    /// Kinematics and orbit positions of the aircraft `xs` (one range) around `target`.
-    fn positions_of(
-        &self,
-        xs: &[A::State],
-        target: (f64, f64),
-        kin: &mut [Kinematics],
-        angles: &mut [OrbitPosition],
-        lanes: &mut Lanes,
-    ) {
+    /// Kinematics and orbit positions of the aircraft `xs` (one range) around `target`, four
+    /// at a time (`orbit_position_of` in lanes).
+    fn positions_of(&self, xs: &[A::State], target: (f64, f64), kin: &mut [Kinematics], angles: &mut [OrbitPosition]) {
         let wind = &self.environment.wind;
-        let Lanes { a: north, b: east, c: phi, .. } = lanes;
-        north.clear();
-        east.clear();
-        for (s, k) in xs.iter().zip(kin.iter_mut()) {
-            *k = self.aircraft.stage_kinematics(s, wind);
-            north.push(k.north - target.0);
-            east.push(k.east - target.1);
-        }
-        atan2_into(east, north, phi);
-        for (i, a) in angles.iter_mut().enumerate() {
-            *a = orbit_position_of((north[i], east[i]), phi[i]);
+        for ((xs, kin), angles) in xs.chunks(LANES).zip(kin.chunks_mut(LANES)).zip(angles.chunks_mut(LANES)) {
+            for (x, k) in xs.iter().zip(kin.iter_mut()) {
+                *k = self.aircraft.stage_kinematics(x, wind);
+            }
+            let n = xs.len();
+            let dn = F64x4::gather(n, 1.0, |k| kin[k].north - target.0);
+            let de = F64x4::gather(n, 0.0, |k| kin[k].east - target.1);
+            let o = orbit_position_of((dn, de));
+            for (k, a) in angles.iter_mut().enumerate() {
+                *a = OrbitPosition {
+                    phi: o.phi.lane(k),
+                    distance: o.distance.lane(k),
+                    radial: (o.radial.0.lane(k), o.radial.1.lane(k)),
+                };
+            }
         }
     }
 
@@ -57,31 +60,57 @@ impl<A: Aircraft> Formation<A> {
     pub(super) fn orbit_angles(&self, t: f64, x: &FormationState<A::State>, geometry: &mut Geometry) {
         let n = x.aircraft.len();
         let chunk = self.chunk(n);
-        geometry.size(n, chunk);
+        geometry.size(n);
         let target = self.environment.target_at(t - self.step_start);
-        let Geometry { kinematics, angles, lanes, .. } = geometry;
-        let ranges = (x.aircraft.par_chunks(chunk), kinematics.par_chunks_mut(chunk), angles.par_chunks_mut(chunk));
+        let Geometry { kinematics, angles, .. } = geometry;
         match self.pool.get() {
             Some(pool) => pool.install(|| {
-                (ranges.0, ranges.1, ranges.2, lanes.par_iter_mut())
+                (x.aircraft.par_chunks(chunk), kinematics.par_chunks_mut(chunk), angles.par_chunks_mut(chunk))
                     .into_par_iter()
-                    .for_each(|(xs, kin, angles, lanes)| self.positions_of(xs, target, kin, angles, lanes))
+                    .for_each(|(xs, kin, angles)| self.positions_of(xs, target, kin, angles))
             }),
-            None => {
-                for (((xs, kin), angles), lanes) in x
-                    .aircraft
-                    .chunks(chunk)
-                    .zip(kinematics.chunks_mut(chunk))
-                    .zip(angles.chunks_mut(chunk))
-                    .zip(lanes.iter_mut())
-                {
-                    self.positions_of(xs, target, kin, angles, lanes);
-                }
-            }
+            None => self.positions_of(&x.aircraft, target, kinematics, angles),
         }
     }
 
-    /// The rates of the UAVs `lo..lo + xs.len()` (one range), given every UAV's orbit position.
+    /// The coordination of the UAVs `lo..lo + n` (n <= LANES) in lanes; with Model Exchange's
+    /// error branches (`exchange.rs`), UAV by UAV (the same operations: the same bits).
+    fn coordination_lanes(
+        &self,
+        lo: usize,
+        n: usize,
+        angles: &[OrbitPosition],
+        copies: &[DesiredCopies],
+    ) -> CoordinationLanes<F64x4> {
+        let gather = |pad: f64, f: &dyn Fn(usize) -> f64| F64x4::gather(n, pad, f);
+        if self.branches.is_some() {
+            let c: [Coordination; LANES] = std::array::from_fn(|k| match k < n {
+                true => self.coordination(lo + k, angles, &copies[k]),
+                false => Coordination::default(),
+            });
+            return CoordinationLanes {
+                shift_next: gather(0.0, &|k| c[k].shift_next.unwrap_or(0.0)),
+                error_next: gather(0.0, &|k| c[k].error_next.unwrap_or(0.0)),
+                error_prev: gather(0.0, &|k| c[k].error_prev.unwrap_or(0.0)),
+                interaction: gather(0.0, &|k| c[k].interaction),
+                speed_cmd: gather(self.params.v0, &|k| c[k].speed_cmd),
+            };
+        }
+        let neighbour = |of: fn(&Neighbours) -> Option<usize>| {
+            let at = |k: usize| of(&self.neighbours[lo + k]);
+            Neighbour {
+                phi: gather(0.0, &|k| at(k).map_or(0.0, |j| angles[j].phi)),
+                present: M64x4::from_fn(|k| k < n && at(k).is_some()),
+            }
+        };
+        let phi = gather(0.0, &|k| angles[lo + k].phi);
+        let copies_lanes = (gather(0.0, &|k| copies[k].next), gather(0.0, &|k| copies[k].prev));
+        coordinate_lanes(&self.params, phi, neighbour(|nb| nb.succ), neighbour(|nb| nb.pred), copies_lanes)
+    }
+
+    /// The rates of the UAVs `lo..lo + xs.len()` (one range), given every UAV's orbit position,
+    /// four at a time: coordination, guidance and the aircraft's rates in lanes
+    /// (`Aircraft::derivatives_block`); lost UAVs and their copies frozen.
     #[allow(clippy::too_many_arguments)] // one slice per per-UAV quantity of the range
     fn rates_of(
         &self,
@@ -89,38 +118,51 @@ impl<A: Aircraft> Formation<A> {
         xs: &[A::State],
         copies: &[DesiredCopies],
         noise: &[GustNoise],
-        all_angles: &[OrbitPosition],
+        angles: &[OrbitPosition],
         kin: &[Kinematics],
-        commands: &mut [Commands],
-        alive: &mut [bool],
-        lanes: &mut Lanes,
         rates: &mut [A::State],
         copy_rates: &mut [DesiredCopies],
     ) {
         let adapt = self.adaptation_on();
-        let frozen = DesiredCopies { next: 0.0, prev: 0.0 };
-        for (k, d) in copies.iter().enumerate() {
-            let i = lo + k;
-            alive[k] = self.status[i].alive;
-            if !alive[k] {
-                commands[k] = Commands::level(0.0, 0.0, 0.0); // not read: the UAV is frozen
-                copy_rates[k] = frozen;
-                continue;
-            }
-            let c = self.coordination(i, all_angles, d);
-            commands[k] = self.commands(&kin[k], &all_angles[i], &c).commands;
-            copy_rates[k] = if adapt {
-                DesiredCopies {
-                    next: c.error_next.map_or(0.0, |e| adaptation_rate(&self.params, e)),
-                    prev: c.error_prev.map_or(0.0, |e| adaptation_rate(&self.params, e)),
-                }
-            } else {
-                frozen
+        let env = &self.environment;
+        let blocks =
+            xs.chunks(LANES).zip(copies.chunks(LANES)).zip(rates.chunks_mut(LANES)).zip(copy_rates.chunks_mut(LANES));
+        for (b, (((xs, copies), rates), copy_rates)) in blocks.enumerate() {
+            let (i0, n) = (lo + b * LANES, xs.len());
+            let c = self.coordination_lanes(i0, n, angles, copies);
+            let orbit = OrbitPosition {
+                phi: F64x4::gather(n, 0.0, |k| angles[i0 + k].phi),
+                distance: F64x4::gather(n, self.params.rho, |k| angles[i0 + k].distance),
+                radial: (
+                    F64x4::gather(n, 1.0, |k| angles[i0 + k].radial.0),
+                    F64x4::gather(n, 0.0, |k| angles[i0 + k].radial.1),
+                ),
             };
+            let flight = Flight {
+                horizontal_airspeed: F64x4::gather(n, self.params.v0, |k| kin[b * LANES + k].horizontal_airspeed),
+                course: F64x4::gather(n, 0.0, |k| kin[b * LANES + k].course),
+            };
+            let target_velocity = env.target_velocity();
+            let (cmd, _) =
+                orbit_commands_in(&self.params, &orbit, flight, c.speed_cmd, target_velocity, &env.wind, A::STEERING);
+            let alive: [bool; LANES] = std::array::from_fn(|k| k < n && self.status[i0 + k].alive);
+            let (next, prev) = match adapt {
+                true => (adaptation_rate(&self.params, c.error_next), adaptation_rate(&self.params, c.error_prev)),
+                false => (F64x4::splat(0.0), F64x4::splat(0.0)),
+            };
+            for (k, r) in copy_rates.iter_mut().enumerate() {
+                let nb = self.neighbours[i0 + k];
+                *r = match alive[k] && adapt {
+                    true => DesiredCopies {
+                        next: if nb.succ.is_some() { next.lane(k) } else { 0.0 },
+                        prev: if nb.pred.is_some() { prev.lane(k) } else { 0.0 },
+                    },
+                    false => DesiredCopies { next: 0.0, prev: 0.0 },
+                };
+            }
+            let noise = if noise.is_empty() { noise } else { &noise[i0..i0 + n] };
+            self.aircraft.derivatives_block(xs, &cmd, &env.wind, noise, &alive[..n], rates);
         }
-        let noise = if noise.is_empty() { noise } else { &noise[lo..lo + xs.len()] };
-        let stage = Stage { states: xs, commands, wind: &self.environment.wind, noise, alive };
-        self.aircraft.derivatives(&stage, lanes, rates);
     }
 
     /// Right-hand side of the whole formation at time `t` under the step's gust noise (`noise[i]`
@@ -142,10 +184,10 @@ impl<A: Aircraft> Formation<A> {
             rate.aircraft.clone_from(&x.aircraft); // sized once; every element is overwritten
         }
         rate.copies.resize(n, DesiredCopies { next: 0.0, prev: 0.0 });
-        let Geometry { kinematics, angles, lanes, commands, alive } = geometry;
+        let Geometry { kinematics, angles, .. } = geometry;
         let angles: &[OrbitPosition] = angles;
-        let body = |k: usize, xs: &[A::State], copies, kin, commands, alive, lanes, rates, copy_rates| {
-            self.rates_of(k * chunk, xs, copies, noise, angles, kin, commands, alive, lanes, rates, copy_rates)
+        let body = |k: usize, xs: &[A::State], copies, kin, rates, copy_rates| {
+            self.rates_of(k * chunk, xs, copies, noise, angles, kin, rates, copy_rates)
         };
         match self.pool.get() {
             Some(pool) => pool.install(|| {
@@ -153,34 +195,14 @@ impl<A: Aircraft> Formation<A> {
                     x.aircraft.par_chunks(chunk),
                     x.copies.par_chunks(chunk),
                     kinematics.par_chunks(chunk),
-                    commands.par_chunks_mut(chunk),
-                    alive.par_chunks_mut(chunk),
-                    lanes.par_iter_mut(),
                     rate.aircraft.par_chunks_mut(chunk),
                     rate.copies.par_chunks_mut(chunk),
                 )
                     .into_par_iter()
                     .enumerate()
-                    .for_each(|(k, (xs, copies, kin, commands, alive, lanes, rates, copy_rates))| {
-                        body(k, xs, copies, kin, commands, alive, lanes, rates, copy_rates)
-                    })
+                    .for_each(|(k, (xs, copies, kin, rates, copy_rates))| body(k, xs, copies, kin, rates, copy_rates))
             }),
-            None => {
-                let ranges = x
-                    .aircraft
-                    .chunks(chunk)
-                    .zip(x.copies.chunks(chunk))
-                    .zip(kinematics.chunks(chunk))
-                    .zip(commands.chunks_mut(chunk))
-                    .zip(alive.chunks_mut(chunk))
-                    .zip(lanes.iter_mut())
-                    .zip(rate.aircraft.chunks_mut(chunk))
-                    .zip(rate.copies.chunks_mut(chunk));
-                for (k, (((((((xs, copies), kin), commands), alive), lanes), rates), copy_rates)) in ranges.enumerate()
-                {
-                    body(k, xs, copies, kin, commands, alive, lanes, rates, copy_rates);
-                }
-            }
+            None => body(0, &x.aircraft, &x.copies, kinematics, &mut rate.aircraft, &mut rate.copies),
         }
     }
 }

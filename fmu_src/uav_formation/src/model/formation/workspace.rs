@@ -4,7 +4,7 @@
 //! they are never serialized.
 
 use super::FormationState;
-use crate::model::aircraft::{Commands, GustNoise, Kinematics, Lanes};
+use crate::model::aircraft::{GustNoise, Kinematics};
 use crate::model::integrator::{Rk4Buffers, StateBuffer};
 use crate::model::phase::OrbitPosition;
 
@@ -33,22 +33,15 @@ pub(super) struct Geometry {
     pub(super) kinematics: Vec<Kinematics>,
     /// Where each aircraft is on its orbit around the target.
     pub(super) angles: Vec<OrbitPosition>,
-    /// The commands of each UAV in a stage (a placeholder for a lost one).
-    pub(super) commands: Vec<Commands>,
-    /// Each UAV is alive.
-    pub(super) alive: Vec<bool>,
-    /// Lanes of one range of UAVs each (`stage.rs`).
-    pub(super) lanes: Vec<Lanes>,
+    /// Whether each UAV's target could not be orbited (`Formation::update_outputs`).
+    pub(super) unorbitable: Vec<bool>,
 }
 
 impl Geometry {
-    /// Sized for `n` UAVs in ranges of `chunk` (no allocation when it already is).
-    pub(super) fn size(&mut self, n: usize, chunk: usize) {
+    /// Sized for `n` UAVs (no allocation when it already is).
+    pub(super) fn size(&mut self, n: usize) {
         self.kinematics.resize(n, Kinematics::default());
         self.angles.resize(n, OrbitPosition::default());
-        self.commands.resize(n, Commands::level(0.0, 0.0, 0.0));
-        self.alive.resize(n, false);
-        self.lanes.resize_with(n.div_ceil(chunk.max(1)), Lanes::default);
     }
 }
 
