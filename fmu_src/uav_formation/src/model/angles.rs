@@ -85,6 +85,22 @@ mod tests {
         assert!(rem_turn::<f64>(f64::NAN).is_nan() && rem_turn::<f64>(f64::INFINITY).is_nan());
     }
 
+    /// In lanes, `wrap` and `wrap2pi` are the scalar functions lane by lane, bit for bit, also
+    /// when a block mixes angles of the fast cases with one that takes `rem_euclid`.
+    #[test]
+    fn wraps_in_lanes_are_the_scalar_ones() {
+        use crate::model::lanes::F64x4;
+        let values: Vec<f64> = (-300..300).map(|k| f64::from(k) * 0.0937 + 1e-9).chain([-TAU, 5e3, -0.0, PI]).collect();
+        for block in values.windows(4) {
+            let v = F64x4([block[0], block[1], block[2], block[3]]);
+            let (w, w2) = (wrap(v), wrap2pi(v));
+            for k in 0..4 {
+                assert_eq!(w.0[k].to_bits(), wrap(block[k]).to_bits(), "wrap({})", block[k]);
+                assert_eq!(w2.0[k].to_bits(), wrap2pi(block[k]).to_bits(), "wrap2pi({})", block[k]);
+            }
+        }
+    }
+
     #[test]
     fn unwrap_stays_within_pi() {
         let u = unwrap_near(0.1, 20.0);

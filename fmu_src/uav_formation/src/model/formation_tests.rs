@@ -394,3 +394,84 @@ fn a_stage_splits_into_four_ranges_per_thread_of_at_least_256_uavs() {
     assert_eq!(two.chunk(10_000), 1252, "10,000 / (4 x 2) = 1250, rounded up to a multiple of 4");
     assert_eq!(two.chunk(40_001), 5004);
 }
+
+/// The stage evaluates four UAVs at a time in lanes (stage.rs; `lanes::Real`); the outputs and
+/// this test take the same equations one UAV at a time (`coordination`, `commands`,
+/// `Aircraft::derivative`, `phase::orbit_position`). They perform the same operations, so the
+/// rates must be the same bits, lane by lane: 7 UAVs (a block of four and a short one of three),
+/// one of them lost, adaptation on with either sigmoid, wind and a moving target, chain and ring,
+/// both orbit directions; the 6-DOF (steering by course) too. A lane that read another UAV's
+/// quantity, or a pad that reached a result, would differ.
+#[test]
+fn the_stage_in_lanes_is_the_scalar_derivative_bit_for_bit() {
+    use crate::model::params::{Sigmoid, Topology};
+    use crate::model::phase::{adaptation_rate, orbit_position};
+    use crate::model::simulation::Simulation;
+    fn check<A: Aircraft>(f: &Formation<A>, label: &str) {
+        let x = f.state();
+        let mut geometry = Geometry::default();
+        let mut rate = FormationState::default();
+        f.derivative_into(f.time, x, &[], &mut geometry, &mut rate);
+        let env = &f.environment;
+        let target = env.target_at(f.time - f.step_start);
+        let angles: Vec<OrbitPosition> = x
+            .aircraft
+            .iter()
+            .map(|s| {
+                let k = f.aircraft.stage_kinematics(s, &env.wind);
+                orbit_position(k.north, k.east, target)
+            })
+            .collect();
+        for (i, s) in x.aircraft.iter().enumerate() {
+            let (want, want_copies) = if f.status[i].alive {
+                let c = f.coordination(i, &angles, &x.copies[i]);
+                let cmd = f.commands(&f.aircraft.stage_kinematics(s, &env.wind), &angles[i], &c).commands;
+                let adapt = |e: Option<f64>| match f.adaptation_on() {
+                    true => e.map_or(0.0, |e| adaptation_rate(&f.params, e)),
+                    false => 0.0,
+                };
+                let copies = DesiredCopies { next: adapt(c.error_next), prev: adapt(c.error_prev) };
+                (f.aircraft.derivative(s, &cmd, &env.wind, &GustNoise::ZERO), copies)
+            } else {
+                (s.add_scaled(-1.0, s), DesiredCopies { next: 0.0, prev: 0.0 })
+            };
+            let bits = |v: &dyn std::fmt::Debug| format!("{v:?}");
+            assert_eq!(bits(&rate.aircraft[i]), bits(&want), "{label}: UAV {i}'s aircraft rate");
+            assert_eq!(rate.copies[i].next.to_bits(), want_copies.next.to_bits(), "{label}: UAV {i}'s dn rate");
+            assert_eq!(rate.copies[i].prev.to_bits(), want_copies.prev.to_bits(), "{label}: UAV {i}'s dp rate");
+        }
+    }
+    let env = Environment {
+        target_north: 40.0,
+        target_east: -25.0,
+        target_velocity_north: 1.5,
+        target_velocity_east: -0.75,
+        wind: Wind { north: -2.0, east: 1.25, down: 0.1 },
+    };
+    for (model, topology, sigmoid, direction) in [
+        (UavModelKind::Kinematic, Topology::Chain, Sigmoid::Atan, 1),
+        (UavModelKind::Kinematic, Topology::Ring, Sigmoid::Tanh, -1),
+        (UavModelKind::SixDof, Topology::Chain, Sigmoid::Atan, -1),
+    ] {
+        let p = FormationParams {
+            uav_model: model,
+            topology,
+            sigmoid,
+            a_s: if sigmoid == Sigmoid::Tanh { 1.0 } else { std::f64::consts::FRAC_2_PI },
+            orbit_direction: direction,
+            adaptation: AdaptationMode::Always,
+            lost_uav: 6,
+            loss_time: 0.25,
+            ..FormationParams::defaults(7)
+        };
+        let mut sim = Simulation::new(p, env, 0.0).expect("builds");
+        for t in [0.5, 0.55] {
+            sim.advance(t, env); // past the loss and into a step, off the communication grid
+        }
+        let label = format!("{model:?} {topology:?} {sigmoid:?} direction {direction}");
+        match &sim {
+            Simulation::Kinematic(f) => check(f, &label),
+            Simulation::SixDof(f) => check(f, &label),
+        }
+    }
+}
