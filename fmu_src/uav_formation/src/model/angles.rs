@@ -94,9 +94,9 @@ mod tests {
         for block in values.windows(4) {
             let v = F64x4([block[0], block[1], block[2], block[3]]);
             let (w, w2) = (wrap(v), wrap2pi(v));
-            for k in 0..4 {
-                assert_eq!(w.0[k].to_bits(), wrap(block[k]).to_bits(), "wrap({})", block[k]);
-                assert_eq!(w2.0[k].to_bits(), wrap2pi(block[k]).to_bits(), "wrap2pi({})", block[k]);
+            for (k, &a) in block.iter().enumerate() {
+                assert_eq!(w.0[k].to_bits(), wrap(a).to_bits(), "wrap({a})");
+                assert_eq!(w2.0[k].to_bits(), wrap2pi(a).to_bits(), "wrap2pi({a})");
             }
         }
     }
