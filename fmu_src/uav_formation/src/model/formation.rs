@@ -17,6 +17,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 mod exchange;
+mod isa;
 mod pool;
 mod stage;
 mod workspace;

@@ -475,3 +475,57 @@ fn the_stage_in_lanes_is_the_scalar_derivative_bit_for_bit() {
         }
     }
 }
+
+/// The stage's AVX2 version (isa.rs, what `derivative_into` runs on a CPU that has AVX2, as
+/// this test machine does) gives the bits of the baseline version (`positions_in`, `rates_in`
+/// compiled for the build's baseline, called directly here): the same IEEE operations, four or
+/// two lanes per instruction. 9 UAVs (two blocks and one lane), a loss, adaptation on, wind and a
+/// moving target; the kinematic model (whose rates are in lanes) and the 6-DOF.
+#[test]
+fn the_avx2_stage_gives_the_baseline_bits() {
+    use crate::model::simulation::Simulation;
+    use stage::Range;
+    fn check<A: Aircraft>(f: &Formation<A>) {
+        let x = f.state();
+        let (mut geometry, mut rate) = (Geometry::default(), FormationState::default());
+        f.derivative_into(f.time, x, &[], &mut geometry, &mut rate);
+        let n = x.aircraft.len();
+        let target = f.environment.target_at(f.time - f.step_start);
+        let (mut kin, mut angles) = (vec![Kinematics::default(); n], vec![OrbitPosition::default(); n]);
+        f.positions_in(&x.aircraft, target, &mut kin, &mut angles);
+        assert!(angles == geometry.angles, "the orbit positions");
+        let (mut rates, mut copy_rates) = (x.aircraft.clone(), x.copies.clone());
+        let range = Range {
+            lo: 0,
+            xs: &x.aircraft,
+            copies: &x.copies,
+            kin: &kin,
+            rates: &mut rates,
+            copy_rates: &mut copy_rates,
+        };
+        f.rates_in(range, &[], &angles);
+        assert_eq!(format!("{:?}", rates), format!("{:?}", rate.aircraft), "the aircraft rates");
+        assert_eq!(format!("{:?}", copy_rates), format!("{:?}", rate.copies), "the copies' rates");
+    }
+    let env = Environment {
+        target_velocity_north: -1.0,
+        target_velocity_east: 0.5,
+        wind: Wind { north: 1.5, east: 2.0, down: 0.0 },
+        ..Environment::default()
+    };
+    for model in [UavModelKind::Kinematic, UavModelKind::SixDof] {
+        let p = FormationParams {
+            uav_model: model,
+            adaptation: AdaptationMode::Always,
+            lost_uav: 2,
+            loss_time: 0.2,
+            ..FormationParams::defaults(9)
+        };
+        let mut sim = crate::model::simulation::Simulation::new(p, env, 0.0).expect("builds");
+        sim.advance(0.5, env);
+        match &sim {
+            Simulation::Kinematic(f) => check(f),
+            Simulation::SixDof(f) => check(f),
+        }
+    }
+}

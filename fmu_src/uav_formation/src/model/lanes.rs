@@ -148,12 +148,6 @@ impl F64x4 {
         F64x4(lane)
     }
 
-    /// Lanes from `f(k)` for k = 0..4 (k >= n gives `pad`): a gather of a field of n structs.
-    #[inline(always)]
-    pub fn gather(n: usize, pad: f64, f: impl Fn(usize) -> f64) -> Self {
-        F64x4(std::array::from_fn(|k| if k < n { f(k) } else { pad }))
-    }
-
     /// Lane `k`.
     #[inline(always)]
     pub fn lane(self, k: usize) -> f64 {
@@ -162,17 +156,39 @@ impl F64x4 {
 }
 
 impl M64x4 {
-    /// Lanes from `f(k)` (true = set).
-    #[inline(always)]
-    pub fn from_fn(f: impl Fn(usize) -> bool) -> Self {
-        M64x4(std::array::from_fn(|k| if f(k) { u64::MAX } else { 0 }))
-    }
-
     /// Lane `k` is set.
     #[inline(always)]
     pub fn lane(self, k: usize) -> bool {
         self.0[k] != 0
     }
+}
+
+/// `[e(0), e(1), e(2), e(3)]` for an expression `e` of the lane index `k`, written out as code
+/// (a closure called four times is not always inlined, and a call per lane costs more than the
+/// lane's arithmetic): `each_lane!(|k| angles[i + k].phi)`.
+#[macro_export]
+macro_rules! each_lane {
+    (|$k:ident| $e:expr) => {
+        [{ let $k = 0usize; $e }, { let $k = 1usize; $e }, { let $k = 2usize; $e }, { let $k = 3usize; $e }]
+    };
+}
+
+/// The lanes `e(k)` of the first `n` (the rest `pad`) as an `F64x4`: a gather of a field of
+/// n structs, `gather!(n, pad, |k| xs[k].north)`.
+#[macro_export]
+macro_rules! gather {
+    ($n:expr, $pad:expr, |$k:ident| $e:expr) => {{
+        let (n, pad): (usize, f64) = ($n, $pad);
+        $crate::model::lanes::F64x4($crate::each_lane!(|$k| if $k < n { $e } else { pad }))
+    }};
+}
+
+/// The mask of the lanes where the condition `e(k)` holds.
+#[macro_export]
+macro_rules! mask {
+    (|$k:ident| $e:expr) => {
+        $crate::model::lanes::M64x4($crate::each_lane!(|$k| if $e { u64::MAX } else { 0 }))
+    };
 }
 
 /// `[f(a[0], b[0]), ...]`, written out so that the compiler sees four independent lanes.
@@ -327,9 +343,9 @@ mod tests {
             let picked = F64x4::select(m, a, b);
             assert!((0..4).all(|k| picked.0[k].to_bits() == f64::select(m.lane(k), a.0[k], b.0[k]).to_bits()));
         }
-        assert_eq!(a.sign_bit(), M64x4::from_fn(|k| [false, true, false, true][k]));
+        assert_eq!(a.sign_bit(), crate::mask!(|k| [false, true, false, true][k]));
         // The lowest exponent bit: 1 (2^0, biased 1023), 2 and 3 (biased 1024), 4 (1025).
-        assert_eq!(F64x4([1.0, 2.0, 3.0, 4.0]).bit(52), M64x4::from_fn(|k| [true, false, false, true][k]));
-        assert!(!F64x4::any(M64x4::from_fn(|_| false)) && F64x4::any(M64x4::from_fn(|k| k == 2)));
+        assert_eq!(F64x4([1.0, 2.0, 3.0, 4.0]).bit(52), crate::mask!(|k| [true, false, false, true][k]));
+        assert!(!F64x4::any(crate::mask!(|k| k > 3)) && F64x4::any(crate::mask!(|k| k == 2)));
     }
 }

@@ -8,6 +8,7 @@
 //! state can do exactly in wind: chi is air-relative (docs/guidance.md).
 
 use super::{Aircraft, AircraftReport, Commands, GustNoise, Kinematics, Wind};
+use crate::gather;
 use crate::model::angles::wrap;
 use crate::model::guidance::Steering;
 use crate::model::integrator::StateVector;
@@ -134,7 +135,9 @@ impl Aircraft for KinematicAircraft {
         self.rate(x, cmd, wind)
     }
 
-    /// `rate` in lanes: the same operations as `derivative`'s, so the same bits.
+    /// `rate` in lanes: the same operations as `derivative`'s, so the same bits. Inlined into
+    /// the stage (and into its AVX2 version: `formation/isa.rs`).
+    #[inline(always)]
     fn derivatives_block(
         &self,
         xs: &[KinematicState],
@@ -145,13 +148,12 @@ impl Aircraft for KinematicAircraft {
         out: &mut [KinematicState],
     ) {
         let n = xs.len();
-        let lanes = |f: fn(&KinematicState) -> f64, pad: f64| F64x4::gather(n, pad, |k| f(&xs[k]));
         let x = KinematicState {
-            north: lanes(|x| x.north, 0.0),
-            east: lanes(|x| x.east, 0.0),
-            altitude: lanes(|x| x.altitude, 0.0),
-            airspeed: lanes(|x| x.airspeed, 1.0),
-            chi: lanes(|x| x.chi, 0.0),
+            north: gather!(n, 0.0, |k| xs[k].north),
+            east: gather!(n, 0.0, |k| xs[k].east),
+            altitude: gather!(n, 0.0, |k| xs[k].altitude),
+            airspeed: gather!(n, 1.0, |k| xs[k].airspeed),
+            chi: gather!(n, 0.0, |k| xs[k].chi),
         };
         let r = self.rate(&x, cmd, wind);
         for (k, (x, out)) in xs.iter().zip(out).enumerate() {

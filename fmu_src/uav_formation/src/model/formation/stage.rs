@@ -10,16 +10,28 @@ use super::workspace::Geometry;
 use super::{Formation, FormationState};
 use crate::model::aircraft::{Aircraft, GustNoise, Kinematics};
 use crate::model::guidance::{Flight, orbit_commands_in};
-use crate::model::lanes::{F64x4, LANES, M64x4, Real};
+use crate::model::lanes::{F64x4, LANES, Real};
 use crate::model::phase::{
     Coordination, CoordinationLanes, DesiredCopies, Neighbour, OrbitPosition, adaptation_rate, coordinate_lanes,
     orbit_position_of,
 };
 use crate::model::topology::Neighbours;
+use crate::{each_lane, gather, mask};
 use rayon::prelude::*;
 
 /// Smallest range of UAVs worth a task of its own (a few microseconds of work).
 const MIN_CHUNK: usize = 256;
+
+/// One range of UAVs of a stage: UAVs `lo..lo + xs.len()`, their states, copies and
+/// kinematics, and where their rates go.
+pub(super) struct Range<'a, S> {
+    pub(super) lo: usize,
+    pub(super) xs: &'a [S],
+    pub(super) copies: &'a [DesiredCopies],
+    pub(super) kin: &'a [Kinematics],
+    pub(super) rates: &'a mut [S],
+    pub(super) copy_rates: &'a mut [DesiredCopies],
+}
 
 impl<A: Aircraft> Formation<A> {
     /// UAVs per range: all of them on one thread; otherwise a few ranges per thread, a multiple
@@ -34,16 +46,23 @@ impl<A: Aircraft> Formation<A> {
     }
 
     /// Kinematics and orbit positions of the aircraft `xs` (one range) around `target`, four
-    /// at a time (`orbit_position_of` in lanes).
-    fn positions_of(&self, xs: &[A::State], target: (f64, f64), kin: &mut [Kinematics], angles: &mut [OrbitPosition]) {
+    /// at a time (`orbit_position_of` in lanes). Inlined into both versions of `isa.rs`.
+    #[inline(always)]
+    pub(super) fn positions_in(
+        &self,
+        xs: &[A::State],
+        target: (f64, f64),
+        kin: &mut [Kinematics],
+        angles: &mut [OrbitPosition],
+    ) {
         let wind = &self.environment.wind;
         for ((xs, kin), angles) in xs.chunks(LANES).zip(kin.chunks_mut(LANES)).zip(angles.chunks_mut(LANES)) {
             for (x, k) in xs.iter().zip(kin.iter_mut()) {
                 *k = self.aircraft.stage_kinematics(x, wind);
             }
             let n = xs.len();
-            let dn = F64x4::gather(n, 1.0, |k| kin[k].north - target.0);
-            let de = F64x4::gather(n, 0.0, |k| kin[k].east - target.1);
+            let dn = gather!(n, 1.0, |k| kin[k].north - target.0);
+            let de = gather!(n, 0.0, |k| kin[k].east - target.1);
             let o = orbit_position_of((dn, de));
             for (k, a) in angles.iter_mut().enumerate() {
                 *a = OrbitPosition {
@@ -75,6 +94,7 @@ impl<A: Aircraft> Formation<A> {
 
     /// The coordination of the UAVs `lo..lo + n` (n <= LANES) in lanes; with Model Exchange's
     /// error branches (`exchange.rs`), UAV by UAV (the same operations: the same bits).
+    #[inline(always)]
     fn coordination_lanes(
         &self,
         lo: usize,
@@ -82,47 +102,40 @@ impl<A: Aircraft> Formation<A> {
         angles: &[OrbitPosition],
         copies: &[DesiredCopies],
     ) -> CoordinationLanes<F64x4> {
-        let gather = |pad: f64, f: &dyn Fn(usize) -> f64| F64x4::gather(n, pad, f);
         if self.branches.is_some() {
-            let c: [Coordination; LANES] = std::array::from_fn(|k| match k < n {
+            let c: [Coordination; LANES] = each_lane!(|k| match k < n {
                 true => self.coordination(lo + k, angles, &copies[k]),
                 false => Coordination::default(),
             });
             return CoordinationLanes {
-                shift_next: gather(0.0, &|k| c[k].shift_next.unwrap_or(0.0)),
-                error_next: gather(0.0, &|k| c[k].error_next.unwrap_or(0.0)),
-                error_prev: gather(0.0, &|k| c[k].error_prev.unwrap_or(0.0)),
-                interaction: gather(0.0, &|k| c[k].interaction),
-                speed_cmd: gather(self.params.v0, &|k| c[k].speed_cmd),
+                shift_next: gather!(n, 0.0, |k| c[k].shift_next.unwrap_or(0.0)),
+                error_next: gather!(n, 0.0, |k| c[k].error_next.unwrap_or(0.0)),
+                error_prev: gather!(n, 0.0, |k| c[k].error_prev.unwrap_or(0.0)),
+                interaction: gather!(n, 0.0, |k| c[k].interaction),
+                speed_cmd: gather!(n, self.params.v0, |k| c[k].speed_cmd),
             };
         }
-        let neighbour = |of: fn(&Neighbours) -> Option<usize>| {
-            let at = |k: usize| of(&self.neighbours[lo + k]);
-            Neighbour {
-                phi: gather(0.0, &|k| at(k).map_or(0.0, |j| angles[j].phi)),
-                present: M64x4::from_fn(|k| k < n && at(k).is_some()),
-            }
+        let nb: [Neighbours; LANES] =
+            each_lane!(|k| if k < n { self.neighbours[lo + k] } else { Neighbours::default() });
+        let succ = Neighbour {
+            phi: gather!(n, 0.0, |k| nb[k].succ.map_or(0.0, |j| angles[j].phi)),
+            present: mask!(|k| nb[k].succ.is_some()),
         };
-        let phi = gather(0.0, &|k| angles[lo + k].phi);
-        let copies_lanes = (gather(0.0, &|k| copies[k].next), gather(0.0, &|k| copies[k].prev));
-        coordinate_lanes(&self.params, phi, neighbour(|nb| nb.succ), neighbour(|nb| nb.pred), copies_lanes)
+        let pred = Neighbour {
+            phi: gather!(n, 0.0, |k| nb[k].pred.map_or(0.0, |j| angles[j].phi)),
+            present: mask!(|k| nb[k].pred.is_some()),
+        };
+        let phi = gather!(n, 0.0, |k| angles[lo + k].phi);
+        let copies_lanes = (gather!(n, 0.0, |k| copies[k].next), gather!(n, 0.0, |k| copies[k].prev));
+        coordinate_lanes(&self.params, phi, succ, pred, copies_lanes)
     }
 
-    /// The rates of the UAVs `lo..lo + xs.len()` (one range), given every UAV's orbit position,
-    /// four at a time: coordination, guidance and the aircraft's rates in lanes
-    /// (`Aircraft::derivatives_block`); lost UAVs and their copies frozen.
-    #[allow(clippy::too_many_arguments)] // one slice per per-UAV quantity of the range
-    fn rates_of(
-        &self,
-        lo: usize,
-        xs: &[A::State],
-        copies: &[DesiredCopies],
-        noise: &[GustNoise],
-        angles: &[OrbitPosition],
-        kin: &[Kinematics],
-        rates: &mut [A::State],
-        copy_rates: &mut [DesiredCopies],
-    ) {
+    /// The rates of the UAVs of `range`, given every UAV's orbit position, four at a time:
+    /// coordination, guidance and the aircraft's rates in lanes (`Aircraft::derivatives_block`);
+    /// lost UAVs and their copies frozen. Inlined into both versions of `isa.rs`.
+    #[inline(always)]
+    pub(super) fn rates_in(&self, range: Range<'_, A::State>, noise: &[GustNoise], angles: &[OrbitPosition]) {
+        let Range { lo, xs, copies, kin, rates, copy_rates } = range;
         let adapt = self.adaptation_on();
         let env = &self.environment;
         let blocks =
@@ -131,21 +144,18 @@ impl<A: Aircraft> Formation<A> {
             let (i0, n) = (lo + b * LANES, xs.len());
             let c = self.coordination_lanes(i0, n, angles, copies);
             let orbit = OrbitPosition {
-                phi: F64x4::gather(n, 0.0, |k| angles[i0 + k].phi),
-                distance: F64x4::gather(n, self.params.rho, |k| angles[i0 + k].distance),
-                radial: (
-                    F64x4::gather(n, 1.0, |k| angles[i0 + k].radial.0),
-                    F64x4::gather(n, 0.0, |k| angles[i0 + k].radial.1),
-                ),
+                phi: gather!(n, 0.0, |k| angles[i0 + k].phi),
+                distance: gather!(n, self.params.rho, |k| angles[i0 + k].distance),
+                radial: (gather!(n, 1.0, |k| angles[i0 + k].radial.0), gather!(n, 0.0, |k| angles[i0 + k].radial.1)),
             };
             let flight = Flight {
-                horizontal_airspeed: F64x4::gather(n, self.params.v0, |k| kin[b * LANES + k].horizontal_airspeed),
-                course: F64x4::gather(n, 0.0, |k| kin[b * LANES + k].course),
+                horizontal_airspeed: gather!(n, self.params.v0, |k| kin[b * LANES + k].horizontal_airspeed),
+                course: gather!(n, 0.0, |k| kin[b * LANES + k].course),
             };
             let target_velocity = env.target_velocity();
             let (cmd, _) =
                 orbit_commands_in(&self.params, &orbit, flight, c.speed_cmd, target_velocity, &env.wind, A::STEERING);
-            let alive: [bool; LANES] = std::array::from_fn(|k| k < n && self.status[i0 + k].alive);
+            let alive: [bool; LANES] = each_lane!(|k| k < n && self.status[i0 + k].alive);
             let (next, prev) = match adapt {
                 true => (adaptation_rate(&self.params, c.error_next), adaptation_rate(&self.params, c.error_prev)),
                 false => (F64x4::splat(0.0), F64x4::splat(0.0)),
@@ -186,8 +196,8 @@ impl<A: Aircraft> Formation<A> {
         rate.copies.resize(n, DesiredCopies { next: 0.0, prev: 0.0 });
         let Geometry { kinematics, angles, .. } = geometry;
         let angles: &[OrbitPosition] = angles;
-        let body = |k: usize, xs: &[A::State], copies, kin, rates, copy_rates| {
-            self.rates_of(k * chunk, xs, copies, noise, angles, kin, rates, copy_rates)
+        let body = |k: usize, xs, copies, kin, rates, copy_rates| {
+            self.rates_of(Range { lo: k * chunk, xs, copies, kin, rates, copy_rates }, noise, angles)
         };
         match self.pool.get() {
             Some(pool) => pool.install(|| {

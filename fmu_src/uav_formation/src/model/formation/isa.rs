@@ -1,0 +1,68 @@
+//! The stage's two halves compiled twice: for the build's baseline (x86-64: SSE2, two lanes of
+//! `F64x4` per instruction; any other target: its own) and, on an x86-64 CPU that has it, for
+//! AVX2 (four lanes per instruction, twice the registers' width), chosen when the stage runs.
+//! The portable binary thus runs four-wide where it can, and nowhere needs more than the
+//! baseline.
+//!
+//! Both versions perform the same IEEE operations (`lanes.rs` uses no fused multiply-add, which
+//! AVX2 CPUs have and would change the bits), so a run gives the same bits on every CPU; the
+//! test `the_avx2_stage_gives_the_baseline_bits` checks it where AVX2 is there.
+//!
+//! `std::arch::is_x86_feature_detected!` caches what the CPU has after its first use (one load
+//! and a test per call).
+
+use super::Formation;
+use super::stage::Range;
+use crate::model::aircraft::{Aircraft, GustNoise, Kinematics};
+use crate::model::phase::OrbitPosition;
+
+impl<A: Aircraft> Formation<A> {
+    /// `positions_in` in the widest version this CPU runs.
+    pub(super) fn positions_of(
+        &self,
+        xs: &[A::State],
+        target: (f64, f64),
+        kin: &mut [Kinematics],
+        angles: &mut [OrbitPosition],
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: `positions_avx2` needs AVX2, which the CPU has (checked just above).
+            return unsafe { positions_avx2(self, xs, target, kin, angles) };
+        }
+        self.positions_in(xs, target, kin, angles)
+    }
+
+    /// `rates_in` in the widest version this CPU runs.
+    pub(super) fn rates_of(&self, range: Range<'_, A::State>, noise: &[GustNoise], angles: &[OrbitPosition]) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: `rates_avx2` needs AVX2, which the CPU has (checked just above).
+            return unsafe { rates_avx2(self, range, noise, angles) };
+        }
+        self.rates_in(range, noise, angles)
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn positions_avx2<A: Aircraft>(
+    f: &Formation<A>,
+    xs: &[A::State],
+    target: (f64, f64),
+    kin: &mut [Kinematics],
+    angles: &mut [OrbitPosition],
+) {
+    f.positions_in(xs, target, kin, angles)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn rates_avx2<A: Aircraft>(
+    f: &Formation<A>,
+    range: Range<'_, A::State>,
+    noise: &[GustNoise],
+    angles: &[OrbitPosition],
+) {
+    f.rates_in(range, noise, angles)
+}
