@@ -95,7 +95,7 @@ impl<T: Real> WindTriangle<T> {
         let c = T::splat;
         let zero = c(0.0);
         let raw = (target_velocity.0 - wind.0, target_velocity.1 - wind.1);
-        let norm = raw.0.hypot(raw.1);
+        let norm = (raw.0 * raw.0 + raw.1 * raw.1).sqrt(); // |a| of m/s: neither overflows nor underflows
         let limit = c(ORBITABLE_FRACTION) * airspeed;
         let saturated = c(norm).gt(limit);
         // a, and the target velocity v = wind + a that goes with it (v_t itself when unsaturated).

@@ -45,18 +45,35 @@ pub trait StateBuffer {
     fn set_scaled(&mut self, x: &Self, h: f64, rate: &Self);
     /// `self = self + h * rate`.
     fn add_scaled_assign(&mut self, h: f64, rate: &Self);
+    /// `self = (((self + h1 k1) + h2 k2) + h3 k3) + h4 k4`, element by element: the four
+    /// `add_scaled_assign`s in one pass over the state, the same operations in the same order.
+    fn add_scaled4_assign(&mut self, terms: [(f64, &Self); 4]) {
+        for (h, k) in terms {
+            self.add_scaled_assign(h, k);
+        }
+    }
 }
 
 impl<T: StateVector> StateBuffer for Vec<T> {
     fn set_scaled(&mut self, x: &Self, h: f64, rate: &Self) {
         debug_assert_eq!(x.len(), rate.len());
-        self.clear();
-        self.extend(x.iter().zip(rate).map(|(x, r)| x.add_scaled(h, r)));
+        if self.len() != x.len() {
+            self.clone_from(x); // sized once; every element is overwritten below
+        }
+        for ((s, x), r) in self.iter_mut().zip(x).zip(rate) {
+            *s = x.add_scaled(h, r);
+        }
     }
     fn add_scaled_assign(&mut self, h: f64, rate: &Self) {
         debug_assert_eq!(self.len(), rate.len());
         for (x, r) in self.iter_mut().zip(rate) {
             *x = x.add_scaled(h, r);
+        }
+    }
+    fn add_scaled4_assign(&mut self, [(h1, k1), (h2, k2), (h3, k3), (h4, k4)]: [(f64, &Self); 4]) {
+        debug_assert!([k1, k2, k3, k4].iter().all(|k| k.len() == self.len()));
+        for ((((x, a), b), c), d) in self.iter_mut().zip(k1).zip(k2).zip(k3).zip(k4) {
+            *x = x.add_scaled(h1, a).add_scaled(h2, b).add_scaled(h3, c).add_scaled(h4, d);
         }
     }
 }
@@ -86,10 +103,7 @@ pub fn rk4_step_in_place<S: StateBuffer>(
     f(t + 0.5 * h, stage, k3);
     stage.set_scaled(x, h, k3);
     f(t + h, stage, k4);
-    x.add_scaled_assign(h / 6.0, k1);
-    x.add_scaled_assign(h / 3.0, k2);
-    x.add_scaled_assign(h / 3.0, k3);
-    x.add_scaled_assign(h / 6.0, k4);
+    x.add_scaled4_assign([(h / 6.0, k1), (h / 3.0, k2), (h / 3.0, k3), (h / 6.0, k4)]);
 }
 
 #[cfg(test)]

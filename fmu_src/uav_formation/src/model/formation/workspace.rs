@@ -23,6 +23,10 @@ impl<S: crate::model::integrator::StateVector> StateBuffer for FormationState<S>
         self.aircraft.add_scaled_assign(h, &rate.aircraft);
         self.copies.add_scaled_assign(h, &rate.copies);
     }
+    fn add_scaled4_assign(&mut self, t: [(f64, &Self); 4]) {
+        self.aircraft.add_scaled4_assign(t.map(|(h, k)| (h, &k.aircraft)));
+        self.copies.add_scaled4_assign(t.map(|(h, k)| (h, &k.copies)));
+    }
 }
 
 /// Per-stage quantities of every UAV, written by `Formation::orbit_angles` and
