@@ -65,15 +65,21 @@ fn fingerprint(sim: &Simulation) -> Vec<u64> {
 /// the orbit angle and the kinematic heading's sine/cosine from `vector_math`'s lane functions
 /// instead of libm. The same equations with other roundings, so the runs are held to the
 /// reordering's bound, 1e-12 relative, not to the bits.
+///
+/// The 6-DOF's numbers were printed again in the second session of issue 11, when its
+/// directional augmentation's design stopped wandering on finite-difference noise
+/// (augmentation.rs: k_r is -0.750 instead of -0.762, a change of the physics on purpose, and
+/// there is no gust-free build of that design to print them from): from then on they pin the
+/// gusts-off run against any drift. The kinematic numbers are still those of 22cbaa4.
 #[test]
 fn gusts_off_is_bit_identical_to_the_run_without_gusts() {
     #[rustfmt::skip]
     let expected: [(UavModelKind, [u64; 20]); 2] = [
         (UavModelKind::SixDof, [
-            0xc03efc1a2803419a, 0x4057c46f963cd8ca, 0x4058fffc6e62a13d, 0x40244f651d9a3c2e, 0x3fbb671844f1de5f,
-            0xc05163b586bc3dc8, 0x4051fa729a8c25f5, 0x405901eef38f36bc, 0x40274066a2e3b19f, 0x3fc20692fac6e6e0,
-            0x404b53c9ce140739, 0xc05507749ab5e947, 0x40590297bbb2a327, 0x4027dd772db859d6, 0x3fc2bcabed5705fb,
-            0xc057ad6ce97cb15c, 0x404009ab36aaf2bf, 0x4058fff66a5396b6, 0x402b790111214111, 0x3fc89a94ebea7ed5,
+            0xc03efe4e8223c01d, 0x4057c428e1227091, 0x4058fff9f5ee044a, 0x40244f5965b6e9e9, 0x3fbb66ac7389005f,
+            0xc05163a63483a329, 0x4051fa5e35f89369, 0x405901ee377fb0dd, 0x40274057c145c402, 0x3fc203ddd07d9db0,
+            0x404b52ef5af6dbe6, 0xc05506fe6c1e9187, 0x40590289a8ef2c7b, 0x4027dd1e0ccafc2f, 0x3fc2b4433ee2e0a3,
+            0xc057ad3c73b051bf, 0x40400b387c328af0, 0x4058fff785667432, 0x402b78f7b0ab5eaa, 0x3fc89bd56b828137,
         ]),
         (UavModelKind::Kinematic, [
             0xc03c96ddad9c9045, 0x4057f4df9ee42f89, 0x4059000000000000, 0x402450734d821119, 0x3fbad5357bf2c7c1,

@@ -100,7 +100,7 @@ fn design_matches_docs_six_dof_md() {
         ("airspeed k_p", g.kp_airspeed, "0.1343"),
         ("airspeed k_i", g.ki_airspeed, "0.1055"),
         ("k_beta", g.k_sideslip, "0.625"),
-        ("k_r", g.k_yaw_rate, "-0.762"),
+        ("k_r", g.k_yaw_rate, "-0.750"),
     ] {
         assert_documented(name, value, doc);
     }
@@ -160,7 +160,7 @@ fn level_flight_holds_v0_and_altitude() {
     assert!(dv < 0.1 && dh < 0.5, "dv {dv} dh {dh}");
     // docs/six_dof.md reports the measured peaks (deterministic run): 0.011 m/s and 0.010 m.
     assert_documented("level flight max |V - V0|", dv, "0.011");
-    assert_documented("level flight max |h - 100|", dh, "0.010");
+    assert_documented("level flight max |h - 100|", dh, "0.0095");
 }
 
 /// The closed loop linearised at trim is stable, with the slowest mode decaying at 0.443 1/s
@@ -258,7 +258,7 @@ fn check_step(name: &str, samples: &[(f64, f64)], step: f64, documented_ts: &str
 fn course_step_settles() {
     let step = std::f64::consts::FRAC_PI_2;
     let s = step_response(level(step), |k| wrap(step - k.course), 120.0);
-    check_step("course +90 deg", &s, step, "13.41", "11.13");
+    check_step("course +90 deg", &s, step, "13.41", "11.08");
 }
 
 #[test]

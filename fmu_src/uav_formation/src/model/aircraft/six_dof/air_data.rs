@@ -2,6 +2,8 @@
 //! 4.4: the wind triangle, eqs. 2.8 and 4.20 form).
 
 use super::rigid_body::{Frame, RigidBodyState};
+use crate::model::lanes::F64x4;
+use crate::model::vector_math;
 use nalgebra::Vector3;
 
 /// What the aerodynamics sees.
@@ -13,7 +15,8 @@ pub struct AirData {
     pub airspeed: f64,
     /// alpha = atan2(w_r, u_r).
     pub alpha: f64,
-    /// beta = asin(v_r / V_a).
+    /// beta = asin(v_r / V_a), computed as atan2(v_r, sqrt(u_r^2 + w_r^2)) (the same angle: the
+    /// triangle's hypotenuse is V_a; `vector_math`'s arctangent costs a third of libm's asin).
     pub beta: f64,
 }
 
@@ -39,11 +42,11 @@ impl AirData {
     pub fn in_frame(x: &RigidBodyState, frame: &Frame, wind_ned: &Vector3<f64>, gust_body: &Vector3<f64>) -> Self {
         let relative = Self::relative_velocity(x, frame, wind_ned, gust_body);
         let airspeed = relative.norm();
-        AirData {
-            relative,
-            airspeed,
-            alpha: relative.z.atan2(relative.x),
-            beta: if airspeed > 0.0 { (relative.y / airspeed).clamp(-1.0, 1.0).asin() } else { 0.0 },
-        }
+        // alpha and beta in one call, a lane each; atan2(0, 0) = 0 gives beta = 0 at zero
+        // airspeed, as asin's guard did.
+        let along = (relative.x * relative.x + relative.z * relative.z).sqrt();
+        let angles =
+            vector_math::atan2(F64x4([relative.z, relative.y, 0.0, 0.0]), F64x4([relative.x, along, 1.0, 1.0]));
+        AirData { relative, airspeed, alpha: angles.lane(0), beta: angles.lane(1) }
     }
 }

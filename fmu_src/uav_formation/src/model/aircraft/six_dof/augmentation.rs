@@ -20,6 +20,15 @@ fn margin_with(ac: &SixDofAircraft, k_beta: f64, k_r: f64) -> f64 {
     stability_margin(&trial)
 }
 
+/// A move of the compass search must raise the margin by more than this (1/s). The margin comes
+/// from eigenvalues of a central-difference Jacobian (step 1e-7 on states of order 10: rounding
+/// of 1e-15 x 10 / 1e-7 = 1e-7 per entry), and near the optimum the slowest mode is a
+/// longitudinal one that the two lateral gains do not move: there the margin is flat but for that
+/// noise, and without a threshold the search wandered on it, so that a change of the arithmetic
+/// by an ulp moved the gains (k_beta 0.625 -> 0.639). 1e-6 is ten times the noise and 4e5 times
+/// below the margin itself.
+const NOISE: f64 = 1e-6;
+
 /// Largest |k_beta| (rad/rad) and |k_r| (rad/(rad/s)) considered.
 const LIMIT: f64 = 4.0;
 
@@ -50,7 +59,7 @@ pub fn design(ac: &SixDofAircraft) -> (f64, f64, f64) {
             .map(|(db, dr)| (kb + db, kr + dr))
             .filter(|(b, r)| inside(*b) && inside(*r))
             .map(|(b, r)| (b, r, margin_with(ac, b, r)))
-            .filter(|c| c.2 > m0)
+            .filter(|c| c.2 > m0 + NOISE)
             .reduce(|a, b| if b.2 > a.2 { b } else { a });
         match improved {
             Some(c) => best = c,

@@ -6,6 +6,7 @@ use super::air_data::AirData;
 use super::airframe::{Airframe, ElevatorDrag};
 use super::rigid_body::{EulerAngles, ForcesMoments, Frame, RigidBodyState};
 use crate::model::aircraft::kinematic::GRAVITY;
+use crate::model::vector_math;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -40,9 +41,14 @@ pub fn blending(a: &Airframe, alpha: f64) -> f64 {
 
 /// C_L(alpha) = (1 - sigma) (C_L0 + C_L_alpha alpha) + sigma 2 sign(alpha) sin^2 alpha cos alpha (eq. 4.9).
 pub fn lift_coefficient(a: &Airframe, alpha: f64) -> f64 {
+    lift_coefficient_with(a, alpha, vector_math::sin_cos(alpha))
+}
+
+/// [`lift_coefficient`] given (sin alpha, cos alpha).
+fn lift_coefficient_with(a: &Airframe, alpha: f64, (sin, cos): (f64, f64)) -> f64 {
     let sigma = blending(a, alpha);
     let linear = a.c_l_0 + a.c_l_alpha * alpha;
-    let flat_plate = 2.0 * alpha.signum() * alpha.sin().powi(2) * alpha.cos();
+    let flat_plate = 2.0 * alpha.signum() * (sin * sin) * cos;
     (1.0 - sigma) * linear + sigma * flat_plate
 }
 
@@ -112,9 +118,9 @@ pub fn forces_moments_in(
         let (p, q, r) = (x.rates.x, x.rates.y, x.rates.z);
         let qbar_s = 0.5 * a.rho * va * va * a.s; // dynamic pressure times wing area
         let (bt, ct) = (a.b / (2.0 * va), a.c / (2.0 * va)); // non-dimensionalising rates
-        let lift = qbar_s * (lift_coefficient(a, alpha) + a.c_l_q * ct * q + a.c_l_delta_e * d.elevator);
+        let (sa, ca) = vector_math::sin_cos(alpha);
+        let lift = qbar_s * (lift_coefficient_with(a, alpha, (sa, ca)) + a.c_l_q * ct * q + a.c_l_delta_e * d.elevator);
         let drag = qbar_s * (drag_coefficient(a, alpha) + a.c_d_q * ct * q + elevator_drag(a, d.elevator));
-        let (sa, ca) = alpha.sin_cos();
         force.x += -drag * ca + lift * sa; // lift and drag rotated from stability to body axes
         force.z += -drag * sa - lift * ca;
         force.y +=

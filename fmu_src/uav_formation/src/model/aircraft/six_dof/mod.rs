@@ -21,6 +21,7 @@ use crate::model::angles::wrap;
 use crate::model::guidance::Steering;
 use crate::model::integrator::StateVector;
 use crate::model::params::{GustIntensity, InitialCondition};
+use crate::model::vector_math;
 use air_data::AirData;
 use airframe::Airframe;
 use autopilot::{Autopilot, AutopilotOutput, AutopilotState};
@@ -176,7 +177,24 @@ impl Aircraft for SixDofAircraft {
             // V_a = |V_r^b| (AirData's airspeed, without its angles of attack and sideslip).
             airspeed: AirData::relative_velocity(&x.body, &frame, &wind_vector(wind), &self.gust_velocity(x)).norm(),
             groundspeed,
-            horizontal_airspeed: an.hypot(ae),
+            horizontal_airspeed: (an * an + ae * ae).sqrt(),
+        }
+    }
+
+    /// What a stage reads (`Kinematics`' position, course and horizontal airspeed): the airspeed
+    /// and groundspeed are left out as NaN, as with the kinematic model.
+    fn stage_kinematics(&self, x: &SixDofState, wind: &Wind) -> Kinematics {
+        let frame = x.body.frame();
+        let v = frame.ned_velocity;
+        let (an, ae) = (v.x - wind.north, v.y - wind.east);
+        Kinematics {
+            north: x.body.position.x,
+            east: x.body.position.y,
+            altitude: x.body.altitude(),
+            course: vector_math::atan2(v.y, v.x),
+            airspeed: f64::NAN,
+            groundspeed: f64::NAN,
+            horizontal_airspeed: (an * an + ae * ae).sqrt(),
         }
     }
 

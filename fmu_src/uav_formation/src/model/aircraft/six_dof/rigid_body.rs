@@ -3,6 +3,8 @@
 
 use super::airframe::{Airframe, InertiaGammas};
 use crate::model::integrator::StateVector;
+use crate::model::lanes::F64x4;
+use crate::model::vector_math;
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -95,7 +97,7 @@ impl Frame {
     /// Course over ground chi = atan2(p_e', p_n') and horizontal groundspeed.
     pub fn course_and_groundspeed(&self) -> (f64, f64) {
         let v = self.ned_velocity;
-        (v.y.atan2(v.x), v.x.hypot(v.y))
+        (vector_math::atan2(v.y, v.x), (v.x * v.x + v.y * v.y).sqrt())
     }
 }
 
@@ -103,9 +105,10 @@ impl RigidBodyState {
     /// The state's [`Frame`]; the rotation matrix is nalgebra's `Rotation3::from_euler_angles`
     /// (the same products in the same order).
     pub fn frame(&self) -> Frame {
-        let (sr, cr) = self.attitude.phi.sin_cos();
-        let (sp, cp) = self.attitude.theta.sin_cos();
-        let (sy, cy) = self.attitude.psi.sin_cos();
+        // The three angles' sines and cosines in one call, one lane each (the same bits as three).
+        let a = &self.attitude;
+        let (s, c) = vector_math::sin_cos(F64x4([a.phi, a.theta, a.psi, 0.0]));
+        let [(sr, cr), (sp, cp), (sy, cy)] = [0, 1, 2].map(|k| (s.lane(k), c.lane(k)));
         let rotation = Rotation3::from_matrix_unchecked(Matrix3::new(
             cy * cp,
             cy * sp * sr - sy * cr,
