@@ -98,7 +98,7 @@ pub struct Formation<A: Aircraft> {
     branches: Option<Vec<(f64, f64)>>,
     /// Scratch buffers of the RK4 stages (no state: `workspace.rs`).
     #[serde(skip)]
-    workspace: Workspace<A::State>,
+    workspace: Workspace<A::State, A::Frame>,
     /// The threads of the `threads` parameter (none for one thread; no state: `pool.rs`).
     #[serde(skip)]
     pool: Pool,

@@ -186,6 +186,7 @@ struct Counting(KinematicAircraft);
 
 impl Aircraft for Counting {
     type State = KinematicState;
+    type Frame = ();
     const STEERING: Steering = KinematicAircraft::STEERING;
     fn initial_state(&self, init: &InitialCondition, airspeed: f64, wind: &Wind) -> KinematicState {
         self.0.initial_state(init, airspeed, wind)
@@ -197,7 +198,7 @@ impl Aircraft for Counting {
     fn kinematics(&self, x: &KinematicState, wind: &Wind) -> Kinematics {
         self.0.kinematics(x, wind)
     }
-    fn stage_kinematics(&self, x: &KinematicState, wind: &Wind) -> Kinematics {
+    fn stage_kinematics(&self, x: &KinematicState, wind: &Wind) -> (Kinematics, ()) {
         self.0.stage_kinematics(x, wind)
     }
     fn report(&self, x: &KinematicState, cmd: &Commands, wind: &Wind) -> AircraftReport {
@@ -418,14 +419,14 @@ fn the_stage_in_lanes_is_the_scalar_derivative_bit_for_bit() {
             .aircraft
             .iter()
             .map(|s| {
-                let k = f.aircraft.stage_kinematics(s, &env.wind);
+                let (k, _) = f.aircraft.stage_kinematics(s, &env.wind);
                 orbit_position(k.north, k.east, target)
             })
             .collect();
         for (i, s) in x.aircraft.iter().enumerate() {
             let (want, want_copies) = if f.status[i].alive {
                 let c = f.coordination(i, &angles, &x.copies[i]);
-                let cmd = f.commands(&f.aircraft.stage_kinematics(s, &env.wind), &angles[i], &c).commands;
+                let cmd = f.commands(&f.aircraft.stage_kinematics(s, &env.wind).0, &angles[i], &c).commands;
                 let adapt = |e: Option<f64>| match f.adaptation_on() {
                     true => e.map_or(0.0, |e| adaptation_rate(&f.params, e)),
                     false => 0.0,
@@ -492,14 +493,18 @@ fn the_avx2_stage_gives_the_baseline_bits() {
         let n = x.aircraft.len();
         let target = f.environment.target_at(f.time - f.step_start);
         let (mut kin, mut angles) = (vec![Kinematics::default(); n], vec![OrbitPosition::default(); n]);
-        f.positions_in(&x.aircraft, target, &mut kin, &mut angles);
+        let mut frames = vec![A::Frame::default(); n];
+        let positions = stage::Positions { xs: &x.aircraft, kin: &mut kin, frames: &mut frames, angles: &mut angles };
+        f.positions_in(positions, target);
         assert!(angles == geometry.angles, "the orbit positions");
+        assert!(frames == geometry.frames, "the frames");
         let (mut rates, mut copy_rates) = (x.aircraft.clone(), x.copies.clone());
         let range = Range {
             lo: 0,
             xs: &x.aircraft,
             copies: &x.copies,
             kin: &kin,
+            frames: &frames,
             rates: &mut rates,
             copy_rates: &mut copy_rates,
         };

@@ -125,6 +125,7 @@ impl KinematicAircraft {
 
 impl Aircraft for KinematicAircraft {
     type State = KinematicState;
+    type Frame = ();
     const STEERING: Steering = Steering::AirHeading;
 
     fn initial_state(&self, init: &InitialCondition, airspeed: f64, _wind: &Wind) -> KinematicState {
@@ -141,6 +142,7 @@ impl Aircraft for KinematicAircraft {
     fn derivatives_block(
         &self,
         xs: &[KinematicState],
+        _frames: &[()],
         cmd: &Commands<F64x4>,
         wind: &Wind,
         _noise: &[GustNoise],
@@ -174,12 +176,12 @@ impl Aircraft for KinematicAircraft {
     fn kinematics(&self, x: &KinematicState, wind: &Wind) -> Kinematics {
         let (sin, cos) = vector_math::sin_cos(x.chi);
         let (vn, ve) = (x.airspeed * cos + wind.north, x.airspeed * sin + wind.east);
-        Kinematics { course: ve.atan2(vn), groundspeed: vn.hypot(ve), ..self.stage_kinematics(x, wind) }
+        Kinematics { course: ve.atan2(vn), groundspeed: vn.hypot(ve), ..self.stage_kinematics(x, wind).0 }
     }
 
     /// The horizontal air-relative velocity is V (cos chi, sin chi), of magnitude |V|.
-    fn stage_kinematics(&self, x: &KinematicState, _wind: &Wind) -> Kinematics {
-        Kinematics {
+    fn stage_kinematics(&self, x: &KinematicState, _wind: &Wind) -> (Kinematics, ()) {
+        let k = Kinematics {
             north: x.north,
             east: x.east,
             altitude: x.altitude,
@@ -187,7 +189,8 @@ impl Aircraft for KinematicAircraft {
             airspeed: x.airspeed,
             groundspeed: f64::NAN,
             horizontal_airspeed: x.airspeed.abs(),
-        }
+        };
+        (k, ())
     }
 
     /// Roll is the coordinated-turn bank angle atan(V chi'/g); pitch the flight-path angle;

@@ -127,6 +127,10 @@ pub struct AircraftReport {
 pub trait Aircraft: Clone + Debug + Serialize + DeserializeOwned + PartialEq + Send + Sync {
     type State: StateVector + Debug + PartialEq + Serialize + DeserializeOwned + Send + Sync;
 
+    /// What an RK4 stage computes from a state once and reads twice, for its kinematics and then
+    /// for its rates (the 6-DOF's attitude frame; nothing for the kinematic model).
+    type Frame: Copy + Default + Debug + PartialEq + Send + Sync;
+
     /// The commanded direction this aircraft flies: the guidance computes only that one in the
     /// RK4 stages.
     const STEERING: Steering;
@@ -145,13 +149,16 @@ pub trait Aircraft: Clone + Debug + Serialize + DeserializeOwned + PartialEq + S
     /// kinematic model ignores `noise`).
     fn derivative(&self, x: &Self::State, cmd: &Commands, wind: &Wind, noise: &GustNoise) -> Self::State;
 
-    /// `derivative` of up to `LANES` UAVs at once: `xs[k]` under the commands in lane k and the
-    /// gust noise `noise[k]` (`noise` empty: none), into `out[k]`; a UAV that is not `alive[k]` is
+    /// `derivative` of up to `LANES` UAVs at once: `xs[k]`, whose `stage_kinematics` gave
+    /// `frames[k]`, under the commands in lane k and the gust noise `noise[k]` (`noise` empty:
+    /// none), into `out[k]`; a UAV that is not `alive[k]` is
     /// frozen (an exact zero rate, x - x). The same values as `derivative` one by one, which the
     /// default does; a model may evaluate its equations in the lanes (`lanes::Real`).
+    #[allow(clippy::too_many_arguments)] // the block's states, frames, commands, wind, noise, alive, out
     fn derivatives_block(
         &self,
         xs: &[Self::State],
+        frames: &[Self::Frame],
         cmd: &Commands<F64x4>,
         wind: &Wind,
         noise: &[GustNoise],
@@ -160,7 +167,7 @@ pub trait Aircraft: Clone + Debug + Serialize + DeserializeOwned + PartialEq + S
     ) {
         for (k, (x, out)) in xs.iter().zip(out).enumerate() {
             *out = if alive[k] {
-                self.derivative(x, &cmd.lane(k), wind, noise.get(k).unwrap_or(&GustNoise::ZERO))
+                self.derivative_in(x, &frames[k], &cmd.lane(k), wind, noise.get(k).unwrap_or(&GustNoise::ZERO))
             } else {
                 x.add_scaled(-1.0, x)
             };
@@ -170,10 +177,24 @@ pub trait Aircraft: Clone + Debug + Serialize + DeserializeOwned + PartialEq + S
     /// What the guidance and phase layers read from the state.
     fn kinematics(&self, x: &Self::State, wind: &Wind) -> Kinematics;
 
-    /// What an RK4 stage reads: `kinematics`, except that an aircraft steering by heading may
-    /// leave `course` and `groundspeed` (an atan2 and a hypot) out as NaN.
-    fn stage_kinematics(&self, x: &Self::State, wind: &Wind) -> Kinematics {
-        self.kinematics(x, wind)
+    /// What an RK4 stage reads: `kinematics`, except that an aircraft may leave out as NaN what
+    /// the stage does not read (the airspeed and groundspeed; the course of one steering by
+    /// heading), and the frame its rates will take (`derivative_in`).
+    fn stage_kinematics(&self, x: &Self::State, wind: &Wind) -> (Kinematics, Self::Frame) {
+        (self.kinematics(x, wind), Self::Frame::default())
+    }
+
+    /// `derivative` given the frame `stage_kinematics` computed for `x` (the same value).
+    fn derivative_in(
+        &self,
+        x: &Self::State,
+        frame: &Self::Frame,
+        cmd: &Commands,
+        wind: &Wind,
+        noise: &GustNoise,
+    ) -> Self::State {
+        let _ = frame;
+        self.derivative(x, cmd, wind, noise)
     }
 
     /// Every reported output, given the commands in force.

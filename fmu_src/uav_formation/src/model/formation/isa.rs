@@ -12,29 +12,23 @@
 //! and a test per call).
 
 use super::Formation;
-use super::stage::Range;
-use crate::model::aircraft::{Aircraft, GustNoise, Kinematics};
+use super::stage::{Positions, Range};
+use crate::model::aircraft::{Aircraft, GustNoise};
 use crate::model::phase::OrbitPosition;
 
 impl<A: Aircraft> Formation<A> {
     /// `positions_in` in the widest version this CPU runs.
-    pub(super) fn positions_of(
-        &self,
-        xs: &[A::State],
-        target: (f64, f64),
-        kin: &mut [Kinematics],
-        angles: &mut [OrbitPosition],
-    ) {
+    pub(super) fn positions_of(&self, range: Positions<'_, A::State, A::Frame>, target: (f64, f64)) {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: `positions_avx2` needs AVX2, which the CPU has (checked just above).
-            return unsafe { positions_avx2(self, xs, target, kin, angles) };
+            return unsafe { positions_avx2(self, range, target) };
         }
-        self.positions_in(xs, target, kin, angles)
+        self.positions_in(range, target)
     }
 
     /// `rates_in` in the widest version this CPU runs.
-    pub(super) fn rates_of(&self, range: Range<'_, A::State>, noise: &[GustNoise], angles: &[OrbitPosition]) {
+    pub(super) fn rates_of(&self, range: Range<'_, A::State, A::Frame>, noise: &[GustNoise], angles: &[OrbitPosition]) {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: `rates_avx2` needs AVX2, which the CPU has (checked just above).
@@ -46,21 +40,15 @@ impl<A: Aircraft> Formation<A> {
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn positions_avx2<A: Aircraft>(
-    f: &Formation<A>,
-    xs: &[A::State],
-    target: (f64, f64),
-    kin: &mut [Kinematics],
-    angles: &mut [OrbitPosition],
-) {
-    f.positions_in(xs, target, kin, angles)
+fn positions_avx2<A: Aircraft>(f: &Formation<A>, range: Positions<'_, A::State, A::Frame>, target: (f64, f64)) {
+    f.positions_in(range, target)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn rates_avx2<A: Aircraft>(
     f: &Formation<A>,
-    range: Range<'_, A::State>,
+    range: Range<'_, A::State, A::Frame>,
     noise: &[GustNoise],
     angles: &[OrbitPosition],
 ) {

@@ -22,13 +22,23 @@ use rayon::prelude::*;
 /// Smallest range of UAVs worth a task of its own (a few microseconds of work).
 const MIN_CHUNK: usize = 256;
 
-/// One range of UAVs of a stage: UAVs `lo..lo + xs.len()`, their states, copies and
-/// kinematics, and where their rates go.
-pub(super) struct Range<'a, S> {
+/// One range of UAVs of a stage's first half: their states, and where their kinematics, frames
+/// and orbit positions go.
+pub(super) struct Positions<'a, S, F> {
+    pub(super) xs: &'a [S],
+    pub(super) kin: &'a mut [Kinematics],
+    pub(super) frames: &'a mut [F],
+    pub(super) angles: &'a mut [OrbitPosition],
+}
+
+/// One range of UAVs of a stage's second half: UAVs `lo..lo + xs.len()`, their states, copies,
+/// kinematics and frames, and where their rates go.
+pub(super) struct Range<'a, S, F> {
     pub(super) lo: usize,
     pub(super) xs: &'a [S],
     pub(super) copies: &'a [DesiredCopies],
     pub(super) kin: &'a [Kinematics],
+    pub(super) frames: &'a [F],
     pub(super) rates: &'a mut [S],
     pub(super) copy_rates: &'a mut [DesiredCopies],
 }
@@ -48,17 +58,14 @@ impl<A: Aircraft> Formation<A> {
     /// Kinematics and orbit positions of the aircraft `xs` (one range) around `target`, four
     /// at a time (`orbit_position_of` in lanes). Inlined into both versions of `isa.rs`.
     #[inline(always)]
-    pub(super) fn positions_in(
-        &self,
-        xs: &[A::State],
-        target: (f64, f64),
-        kin: &mut [Kinematics],
-        angles: &mut [OrbitPosition],
-    ) {
+    pub(super) fn positions_in(&self, range: Positions<'_, A::State, A::Frame>, target: (f64, f64)) {
         let wind = &self.environment.wind;
-        for ((xs, kin), angles) in xs.chunks(LANES).zip(kin.chunks_mut(LANES)).zip(angles.chunks_mut(LANES)) {
-            for (x, k) in xs.iter().zip(kin.iter_mut()) {
-                *k = self.aircraft.stage_kinematics(x, wind);
+        let Positions { xs, kin, frames, angles } = range;
+        let blocks =
+            xs.chunks(LANES).zip(kin.chunks_mut(LANES)).zip(frames.chunks_mut(LANES)).zip(angles.chunks_mut(LANES));
+        for (((xs, kin), frames), angles) in blocks {
+            for ((x, k), f) in xs.iter().zip(kin.iter_mut()).zip(frames.iter_mut()) {
+                (*k, *f) = self.aircraft.stage_kinematics(x, wind);
             }
             let n = xs.len();
             let dn = gather!(n, 1.0, |k| kin[k].north - target.0);
@@ -76,19 +83,25 @@ impl<A: Aircraft> Formation<A> {
 
     /// Orbit angle and distance of every aircraft (lost ones frozen where they were lost) at time
     /// `t`, around the target extrapolated from the step's start to `t`, written into `geometry`.
-    pub(super) fn orbit_angles(&self, t: f64, x: &FormationState<A::State>, geometry: &mut Geometry) {
+    pub(super) fn orbit_angles(&self, t: f64, x: &FormationState<A::State>, geometry: &mut Geometry<A::Frame>) {
         let n = x.aircraft.len();
         let chunk = self.chunk(n);
         geometry.size(n);
         let target = self.environment.target_at(t - self.step_start);
-        let Geometry { kinematics, angles, .. } = geometry;
+        let Geometry { kinematics, frames, angles, .. } = geometry;
         match self.pool.get() {
             Some(pool) => pool.install(|| {
-                (x.aircraft.par_chunks(chunk), kinematics.par_chunks_mut(chunk), angles.par_chunks_mut(chunk))
-                    .into_par_iter()
-                    .for_each(|(xs, kin, angles)| self.positions_of(xs, target, kin, angles))
+                let ranges = (
+                    x.aircraft.par_chunks(chunk),
+                    kinematics.par_chunks_mut(chunk),
+                    frames.par_chunks_mut(chunk),
+                    angles.par_chunks_mut(chunk),
+                );
+                ranges.into_par_iter().for_each(|(xs, kin, frames, angles)| {
+                    self.positions_of(Positions { xs, kin, frames, angles }, target)
+                })
             }),
-            None => self.positions_of(&x.aircraft, target, kinematics, angles),
+            None => self.positions_of(Positions { xs: &x.aircraft, kin: kinematics, frames, angles }, target),
         }
     }
 
@@ -134,8 +147,8 @@ impl<A: Aircraft> Formation<A> {
     /// coordination, guidance and the aircraft's rates in lanes (`Aircraft::derivatives_block`);
     /// lost UAVs and their copies frozen. Inlined into both versions of `isa.rs`.
     #[inline(always)]
-    pub(super) fn rates_in(&self, range: Range<'_, A::State>, noise: &[GustNoise], angles: &[OrbitPosition]) {
-        let Range { lo, xs, copies, kin, rates, copy_rates } = range;
+    pub(super) fn rates_in(&self, range: Range<'_, A::State, A::Frame>, noise: &[GustNoise], angles: &[OrbitPosition]) {
+        let Range { lo, xs, copies, kin, frames, rates, copy_rates } = range;
         let adapt = self.adaptation_on();
         let env = &self.environment;
         let blocks =
@@ -171,7 +184,8 @@ impl<A: Aircraft> Formation<A> {
                 };
             }
             let noise = if noise.is_empty() { noise } else { &noise[i0..i0 + n] };
-            self.aircraft.derivatives_block(xs, &cmd, &env.wind, noise, &alive[..n], rates);
+            let frames = &frames[b * LANES..b * LANES + n];
+            self.aircraft.derivatives_block(xs, frames, &cmd, &env.wind, noise, &alive[..n], rates);
         }
     }
 
@@ -184,7 +198,7 @@ impl<A: Aircraft> Formation<A> {
         t: f64,
         x: &FormationState<A::State>,
         noise: &[GustNoise],
-        geometry: &mut Geometry,
+        geometry: &mut Geometry<A::Frame>,
         rate: &mut FormationState<A::State>,
     ) {
         self.orbit_angles(t, x, geometry);
@@ -194,10 +208,10 @@ impl<A: Aircraft> Formation<A> {
             rate.aircraft.clone_from(&x.aircraft); // sized once; every element is overwritten
         }
         rate.copies.resize(n, DesiredCopies { next: 0.0, prev: 0.0 });
-        let Geometry { kinematics, angles, .. } = geometry;
+        let Geometry { kinematics, frames, angles, .. } = geometry;
         let angles: &[OrbitPosition] = angles;
-        let body = |k: usize, xs, copies, kin, rates, copy_rates| {
-            self.rates_of(Range { lo: k * chunk, xs, copies, kin, rates, copy_rates }, noise, angles)
+        let body = |k: usize, xs, copies, kin, frames, rates, copy_rates| {
+            self.rates_of(Range { lo: k * chunk, xs, copies, kin, frames, rates, copy_rates }, noise, angles)
         };
         match self.pool.get() {
             Some(pool) => pool.install(|| {
@@ -205,14 +219,17 @@ impl<A: Aircraft> Formation<A> {
                     x.aircraft.par_chunks(chunk),
                     x.copies.par_chunks(chunk),
                     kinematics.par_chunks(chunk),
+                    frames.par_chunks(chunk),
                     rate.aircraft.par_chunks_mut(chunk),
                     rate.copies.par_chunks_mut(chunk),
                 )
                     .into_par_iter()
                     .enumerate()
-                    .for_each(|(k, (xs, copies, kin, rates, copy_rates))| body(k, xs, copies, kin, rates, copy_rates))
+                    .for_each(|(k, (xs, copies, kin, frames, rates, copy_rates))| {
+                        body(k, xs, copies, kin, frames, rates, copy_rates)
+                    })
             }),
-            None => body(0, &x.aircraft, &x.copies, kinematics, &mut rate.aircraft, &mut rate.copies),
+            None => body(0, &x.aircraft, &x.copies, kinematics, frames, &mut rate.aircraft, &mut rate.copies),
         }
     }
 }

@@ -32,50 +32,58 @@ impl<S: crate::model::integrator::StateVector> StateBuffer for FormationState<S>
 /// Per-stage quantities of every UAV, written by `Formation::orbit_angles` and
 /// `Formation::derivative_into` (`stage.rs`).
 #[derive(Debug, Default)]
-pub(super) struct Geometry {
+pub(super) struct Geometry<F> {
     /// What the guidance reads from each aircraft's state.
     pub(super) kinematics: Vec<Kinematics>,
+    /// The frame each aircraft's rates take (`Aircraft::Frame`).
+    pub(super) frames: Vec<F>,
     /// Where each aircraft is on its orbit around the target.
     pub(super) angles: Vec<OrbitPosition>,
     /// Whether each UAV's target could not be orbited (`Formation::update_outputs`).
     pub(super) unorbitable: Vec<bool>,
 }
 
-impl Geometry {
+impl<F: Copy + Default> Geometry<F> {
     /// Sized for `n` UAVs (no allocation when it already is).
     pub(super) fn size(&mut self, n: usize) {
         self.kinematics.resize(n, Kinematics::default());
+        self.frames.resize(n, F::default());
         self.angles.resize(n, OrbitPosition::default());
     }
 }
 
 /// Everything a step of the formation writes besides its state.
 #[derive(Debug)]
-pub(super) struct Workspace<S> {
+pub(super) struct Workspace<S, F> {
     pub(super) rk4: Rk4Buffers<FormationState<S>>,
-    pub(super) geometry: Geometry,
+    pub(super) geometry: Geometry<F>,
     /// The step's gust noise, one entry per UAV (empty without gusts).
     pub(super) noise: Vec<GustNoise>,
 }
 
-impl<S> Default for Workspace<S> {
+impl<S, F> Default for Workspace<S, F> {
     fn default() -> Self {
         Workspace {
             rk4: Rk4Buffers { rates: Default::default(), stage: Default::default() },
-            geometry: Geometry::default(),
+            geometry: Geometry {
+                kinematics: Vec::new(),
+                frames: Vec::new(),
+                angles: Vec::new(),
+                unorbitable: Vec::new(),
+            },
             noise: Vec::new(),
         }
     }
 }
 
-impl<S> Clone for Workspace<S> {
+impl<S, F> Clone for Workspace<S, F> {
     /// Empty: the buffers hold nothing a copy needs.
     fn clone(&self) -> Self {
         Workspace::default()
     }
 }
 
-impl<S> PartialEq for Workspace<S> {
+impl<S, F> PartialEq for Workspace<S, F> {
     /// Always equal: scratch is not part of a formation's value.
     fn eq(&self, _: &Self) -> bool {
         true

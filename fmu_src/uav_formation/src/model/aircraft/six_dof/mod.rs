@@ -123,6 +123,7 @@ impl SixDofAircraft {
 
 impl Aircraft for SixDofAircraft {
     type State = SixDofState;
+    type Frame = rigid_body::Frame;
     const STEERING: Steering = Steering::Course;
 
     /// Trimmed wings-level flight at `airspeed` (air-relative, level), heading chosen so that the
@@ -150,7 +151,18 @@ impl Aircraft for SixDofAircraft {
     }
 
     fn derivative(&self, x: &SixDofState, cmd: &Commands, wind: &Wind, noise: &GustNoise) -> SixDofState {
-        let frame = x.body.frame();
+        self.derivative_in(x, &x.body.frame(), cmd, wind, noise)
+    }
+
+    fn derivative_in(
+        &self,
+        x: &SixDofState,
+        frame: &rigid_body::Frame,
+        cmd: &Commands,
+        wind: &Wind,
+        noise: &GustNoise,
+    ) -> SixDofState {
+        let frame = *frame;
         let air = AirData::in_frame(&x.body, &frame, &wind_vector(wind), &self.gust_velocity(x));
         let (course, vg) = frame.course_and_groundspeed();
         let out = self.autopilot.control(&x.body, &air, cmd, course, vg, &x.autopilot);
@@ -181,13 +193,14 @@ impl Aircraft for SixDofAircraft {
         }
     }
 
-    /// What a stage reads (`Kinematics`' position, course and horizontal airspeed): the airspeed
-    /// and groundspeed are left out as NaN, as with the kinematic model.
-    fn stage_kinematics(&self, x: &SixDofState, wind: &Wind) -> Kinematics {
+    /// What a stage reads (`Kinematics`' position, course and horizontal airspeed; the airspeed
+    /// and groundspeed are left out as NaN, as with the kinematic model) and the attitude frame,
+    /// which the stage hands to `derivative_in`: one frame per evaluation.
+    fn stage_kinematics(&self, x: &SixDofState, wind: &Wind) -> (Kinematics, rigid_body::Frame) {
         let frame = x.body.frame();
         let v = frame.ned_velocity;
         let (an, ae) = (v.x - wind.north, v.y - wind.east);
-        Kinematics {
+        let k = Kinematics {
             north: x.body.position.x,
             east: x.body.position.y,
             altitude: x.body.altitude(),
@@ -195,7 +208,8 @@ impl Aircraft for SixDofAircraft {
             airspeed: f64::NAN,
             groundspeed: f64::NAN,
             horizontal_airspeed: (an * an + ae * ae).sqrt(),
-        }
+        };
+        (k, frame)
     }
 
     fn report(&self, x: &SixDofState, cmd: &Commands, wind: &Wind) -> AircraftReport {

@@ -81,7 +81,7 @@ impl MassProperties {
 /// computed once for everything an evaluation derives from them (air data, gravity, the
 /// kinematic equations, course and groundspeed): three sine/cosine pairs per evaluation instead
 /// of three per use. The same numbers, bit for bit, as computing them at each use.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Frame {
     pub sin_phi: f64,
     pub cos_phi: f64,
@@ -91,6 +91,20 @@ pub struct Frame {
     pub rotation: Rotation3<f64>,
     /// (p_n', p_e', p_d') = R_b^v (u, v, w) (eq. 3.14).
     pub ned_velocity: Vector3<f64>,
+}
+
+impl Default for Frame {
+    /// Level attitude (phi = theta = psi = 0) and no velocity: a placeholder for a buffer.
+    fn default() -> Self {
+        Frame {
+            sin_phi: 0.0,
+            cos_phi: 1.0,
+            sin_theta: 0.0,
+            cos_theta: 1.0,
+            rotation: Rotation3::identity(),
+            ned_velocity: Vector3::zeros(),
+        }
+    }
 }
 
 impl Frame {
