@@ -176,7 +176,8 @@ impl Aircraft for KinematicAircraft {
     fn kinematics(&self, x: &KinematicState, wind: &Wind) -> Kinematics {
         let (sin, cos) = vector_math::sin_cos(x.chi);
         let (vn, ve) = (x.airspeed * cos + wind.north, x.airspeed * sin + wind.east);
-        Kinematics { course: ve.atan2(vn), groundspeed: vn.hypot(ve), ..self.stage_kinematics(x, wind).0 }
+        let (course, groundspeed) = (vector_math::atan2(ve, vn), (vn * vn + ve * ve).sqrt());
+        Kinematics { course, groundspeed, ..self.stage_kinematics(x, wind).0 }
     }
 
     /// The horizontal air-relative velocity is V (cos chi, sin chi), of magnitude |V|.

@@ -128,8 +128,8 @@ impl<A: Aircraft> Formation<A> {
                 speed_cmd: gather!(n, self.params.v0, |k| c[k].speed_cmd),
             };
         }
-        let nb: [Neighbours; LANES] =
-            each_lane!(|k| if k < n { self.neighbours[lo + k] } else { Neighbours::default() });
+        let (own, neighbours, copies) = (&angles[lo..lo + n], &self.neighbours[lo..lo + n], &copies[..n]);
+        let nb: [Neighbours; LANES] = each_lane!(|k| if k < n { neighbours[k] } else { Neighbours::default() });
         let succ = Neighbour {
             phi: gather!(n, 0.0, |k| nb[k].succ.map_or(0.0, |j| angles[j].phi)),
             present: mask!(|k| nb[k].succ.is_some()),
@@ -138,7 +138,7 @@ impl<A: Aircraft> Formation<A> {
             phi: gather!(n, 0.0, |k| nb[k].pred.map_or(0.0, |j| angles[j].phi)),
             present: mask!(|k| nb[k].pred.is_some()),
         };
-        let phi = gather!(n, 0.0, |k| angles[lo + k].phi);
+        let phi = gather!(n, 0.0, |k| own[k].phi);
         let copies_lanes = (gather!(n, 0.0, |k| copies[k].next), gather!(n, 0.0, |k| copies[k].prev));
         coordinate_lanes(&self.params, phi, succ, pred, copies_lanes)
     }
@@ -156,19 +156,22 @@ impl<A: Aircraft> Formation<A> {
         for (b, (((xs, copies), rates), copy_rates)) in blocks.enumerate() {
             let (i0, n) = (lo + b * LANES, xs.len());
             let c = self.coordination_lanes(i0, n, angles, copies);
+            // The block's slices (of length n), so that the lanes k < n are read without bounds checks.
+            let (own, kin) = (&angles[i0..i0 + n], &kin[b * LANES..b * LANES + n]);
             let orbit = OrbitPosition {
-                phi: gather!(n, 0.0, |k| angles[i0 + k].phi),
-                distance: gather!(n, self.params.rho, |k| angles[i0 + k].distance),
-                radial: (gather!(n, 1.0, |k| angles[i0 + k].radial.0), gather!(n, 0.0, |k| angles[i0 + k].radial.1)),
+                phi: gather!(n, 0.0, |k| own[k].phi),
+                distance: gather!(n, self.params.rho, |k| own[k].distance),
+                radial: (gather!(n, 1.0, |k| own[k].radial.0), gather!(n, 0.0, |k| own[k].radial.1)),
             };
             let flight = Flight {
-                horizontal_airspeed: gather!(n, self.params.v0, |k| kin[b * LANES + k].horizontal_airspeed),
-                course: gather!(n, 0.0, |k| kin[b * LANES + k].course),
+                horizontal_airspeed: gather!(n, self.params.v0, |k| kin[k].horizontal_airspeed),
+                course: gather!(n, 0.0, |k| kin[k].course),
             };
             let target_velocity = env.target_velocity();
             let (cmd, _) =
                 orbit_commands_in(&self.params, &orbit, flight, c.speed_cmd, target_velocity, &env.wind, A::STEERING);
-            let alive: [bool; LANES] = each_lane!(|k| k < n && self.status[i0 + k].alive);
+            let status = &self.status[i0..i0 + n];
+            let alive: [bool; LANES] = each_lane!(|k| k < n && status[k].alive);
             let (next, prev) = match adapt {
                 true => (adaptation_rate(&self.params, c.error_next), adaptation_rate(&self.params, c.error_prev)),
                 false => (F64x4::splat(0.0), F64x4::splat(0.0)),
