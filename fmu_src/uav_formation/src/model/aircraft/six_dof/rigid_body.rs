@@ -211,6 +211,124 @@ mod tests {
         x.body_to_ned() * (mp.inertia() * x.rates)
     }
 
+    const EPS: f64 = f64::EPSILON;
+
+    /// |a| x |b| bounds |a x b| componentwise: (|a_y| |b_z| + |a_z| |b_y|, ...), the magnitude
+    /// of the terms of each component of a cross product.
+    fn cross_magnitude(a: &Vector3<f64>, b: &Vector3<f64>) -> Vector3<f64> {
+        let (a, b) = (a.abs(), b.abs());
+        Vector3::new(a.y * b.z + a.z * b.y, a.z * b.x + a.x * b.z, a.x * b.y + a.y * b.x)
+    }
+
+    /// Eqs. 3.14-3.17 are the component forms of the vector equations of section 3.3, which the
+    /// test checks the derivative against at general states (no zero angle, rate or moment, every
+    /// product of inertia term in play):
+    /// - translation: m (dv/dt_b + omega x v) = f (eq. 3.15),
+    /// - rotation: J domega/dt_b + omega x (J omega) = (l, m, n), with J of eq. 3.12 (eq. 3.17 is
+    ///   this solved for domega/dt_b with the Gammas of eq. 3.13),
+    /// - attitude kinematics: the body rates are the Euler-angle rates mapped through the
+    ///   intermediate frames, p = phi' - sin theta psi', q = cos phi theta' + sin phi cos theta
+    ///   psi', r = -sin phi theta' + cos phi cos theta psi' (section 3.2; eq. 3.16 is its inverse),
+    /// - position: p' = R_b^v v (eq. 3.14), i.e. R_v^b p' = v.
+    ///
+    /// Tolerances: each residual is a sum of a handful of products whose factors carry a few
+    /// roundings each (the Gammas 4-5, tan theta 2, the derivative's sums 3-4, the check's own
+    /// 3-4): at most ~16 eps of the sum of the magnitudes of its terms (`scale`), so 32 eps of it.
+    #[test]
+    fn the_derivative_solves_the_vector_equations_of_motion() {
+        let (mp, _) = body();
+        let j = mp.inertia();
+        for (attitude, velocity, rates, force, moment) in [
+            (
+                EulerAngles { phi: 0.3, theta: -0.4, psi: 2.2 },
+                Vector3::new(12.0, 1.5, -0.8),
+                Vector3::new(0.7, -0.4, 0.9),
+                Vector3::new(3.0, -2.0, 15.0),
+                Vector3::new(0.21, -0.13, 0.08),
+            ),
+            (
+                EulerAngles { phi: -2.0, theta: 1.1, psi: -0.6 },
+                Vector3::new(-3.0, 8.0, 2.5),
+                Vector3::new(-1.3, 0.6, -0.2),
+                Vector3::new(-7.0, 4.0, -1.0),
+                Vector3::new(-0.05, 0.4, -0.3),
+            ),
+        ] {
+            let x = RigidBodyState { position: Vector3::new(1.0, 2.0, -3.0), velocity, attitude, rates };
+            let d = x.derivative(&mp, &ForcesMoments { force, moment });
+            let case = format!("{attitude:?}, v {velocity}, omega {rates}: {d:?}");
+            let check = |what: &str, residual: Vector3<f64>, scale: Vector3<f64>| {
+                for i in 0..3 {
+                    assert!(
+                        residual[i].abs() <= 32.0 * EPS * scale[i],
+                        "{what} {i}: {} vs {}; {case}",
+                        residual[i],
+                        scale[i]
+                    );
+                }
+            };
+            let m = mp.mass;
+            check(
+                "m (v' + omega x v) = f",
+                m * (d.velocity + rates.cross(&velocity)) - force,
+                m * (d.velocity.abs() + cross_magnitude(&rates, &velocity)) + force.abs(),
+            );
+            let j_abs = j.abs();
+            check(
+                "J omega' + omega x J omega = M",
+                j * d.rates + rates.cross(&(j * rates)) - moment,
+                j_abs * d.rates.abs() + cross_magnitude(&rates, &(j_abs * rates.abs())) + moment.abs(),
+            );
+            let (sp, cp) = attitude.phi.sin_cos();
+            let (st, ct) = attitude.theta.sin_cos();
+            let e = &d.attitude;
+            let euler_to_body = Matrix3::new(1.0, 0.0, -st, 0.0, cp, sp * ct, 0.0, -sp, cp * ct);
+            check(
+                "omega = E (phi', theta', psi')",
+                euler_to_body * Vector3::new(e.phi, e.theta, e.psi) - rates,
+                euler_to_body.abs() * Vector3::new(e.phi, e.theta, e.psi).abs() + rates.abs(),
+            );
+            let to_body = x.body_to_ned().inverse();
+            check(
+                "R_v^b p' = v",
+                to_body * d.position - velocity,
+                to_body.matrix().abs() * d.position.abs() + velocity.abs(),
+            );
+        }
+    }
+
+    /// Course and groundspeed (section 2.3: chi = atan2(p_e', p_n'), V_g horizontal) of bodies
+    /// whose NED velocity is known in closed form: wings level (phi = 0), the body velocity
+    /// (u, v, w) has the horizontal part (u cos theta + w sin theta, v) in the yawed frame, so
+    /// chi = psi + atan2(v, u cos theta + w sin theta) and V_g = its norm; flying along the body
+    /// x axis at any roll, chi = psi and V_g = u cos theta. Tolerance: a handful of roundings
+    /// of quantities of at most 13 m/s before atan2 and hypot (4 eps relative: 1e-14 rad and
+    /// 1e-14 m/s with the 1-ulp functions).
+    #[test]
+    fn course_and_groundspeed_of_known_velocities() {
+        for (attitude, velocity, chi, vg) in [
+            (
+                EulerAngles { phi: 0.0, theta: 0.2, psi: 0.5 },
+                Vector3::new(12.0, 1.0, 0.5),
+                0.5 + 1.0f64.atan2(12.0 * 0.2f64.cos() + 0.5 * 0.2f64.sin()),
+                1.0f64.hypot(12.0 * 0.2f64.cos() + 0.5 * 0.2f64.sin()),
+            ),
+            (
+                EulerAngles { phi: 0.0, theta: -0.3, psi: -2.0 },
+                Vector3::new(9.0, -2.0, 1.5),
+                -2.0 + (-2.0f64).atan2(9.0 * 0.3f64.cos() - 1.5 * 0.3f64.sin()),
+                2.0f64.hypot(9.0 * 0.3f64.cos() - 1.5 * 0.3f64.sin()),
+            ),
+            (EulerAngles { phi: 0.7, theta: 0.25, psi: 2.5 }, Vector3::new(11.0, 0.0, 0.0), 2.5, 11.0 * 0.25f64.cos()),
+        ] {
+            let x = RigidBodyState { position: Vector3::zeros(), velocity, attitude, rates: Vector3::zeros() };
+            for (course, groundspeed) in [x.course_and_groundspeed(), x.frame().course_and_groundspeed()] {
+                assert!((course - chi).abs() < 1e-14, "{attitude:?} {velocity}: chi {course} vs {chi}");
+                assert!((groundspeed - vg).abs() < 1e-14, "{attitude:?} {velocity}: V_g {groundspeed} vs {vg}");
+            }
+        }
+    }
+
     /// Predicted RK4 error bound. The local error of RK4 on a rotation at rate w is the first
     /// neglected Taylor term, (w h)^5 / 120 relative, so after T / h steps the relative global
     /// error of any rotating quantity is at most T w (w h)^4 / 120 (energy errors are smaller
