@@ -25,8 +25,8 @@ pub struct Deflections {
 
 /// Gravity in the body frame: m g (-sin theta, cos theta sin phi, cos theta cos phi) (section 4.1).
 pub fn gravity_force(mass: f64, att: &EulerAngles) -> Vector3<f64> {
-    let (sp, cp) = att.phi.sin_cos();
-    let (st, ct) = att.theta.sin_cos();
+    let (sp, cp) = vector_math::sin_cos(att.phi);
+    let (st, ct) = vector_math::sin_cos(att.theta);
     mass * GRAVITY * Vector3::new(-st, ct * sp, ct * cp)
 }
 
