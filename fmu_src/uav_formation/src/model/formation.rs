@@ -5,7 +5,7 @@ use super::aircraft::{Aircraft, GustNoise, Kinematics};
 use super::environment::Environment;
 use super::error::FormationError;
 use super::guidance::{OrbitCommand, orbit_commands};
-use super::integrator::{StateVector, rk4_step_in_place};
+use super::integrator::StateVector;
 use super::outputs::{FormationOutputs, UavOutputs};
 use super::params::{AdaptationMode, FormationParams, Topology};
 use super::phase::{Coordination, DesiredCopies, OrbitPosition, coordinate};
@@ -275,10 +275,7 @@ impl<A: Aircraft> Formation<A> {
             if dt > 0.0 {
                 self.draw_gust_noise(dt, &mut ws.noise);
                 let mut state = std::mem::take(&mut self.state);
-                let Workspace { rk4, geometry, noise } = &mut ws;
-                rk4_step_in_place(self.time, &mut state, dt, rk4, |t, x, rate| {
-                    self.derivative_into(t, x, noise, geometry, rate)
-                });
+                self.rk4_step(self.time, &mut state, dt, &mut ws);
                 self.state = state;
             }
             self.time = if self.time + dt >= stop { stop } else { self.time + dt };
