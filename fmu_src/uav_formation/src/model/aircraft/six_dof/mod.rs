@@ -162,13 +162,12 @@ impl Aircraft for SixDofAircraft {
         wind: &Wind,
         noise: &GustNoise,
     ) -> SixDofState {
-        let frame = *frame;
-        let air = AirData::in_frame(&x.body, &frame, &wind_vector(wind), &self.gust_velocity(x));
+        let air = AirData::in_frame(&x.body, frame, &wind_vector(wind), &self.gust_velocity(x));
         let (course, vg) = frame.course_and_groundspeed();
         let out = self.autopilot.control(&x.body, &air, cmd, course, vg, &x.autopilot);
-        let fm = forces_moments_in(&self.airframe, self.forces, &x.body, &frame, &air, &out.deflections);
+        let fm = forces_moments_in(&self.airframe, self.forces, &x.body, frame, &air, &out.deflections);
         SixDofState {
-            body: x.body.derivative_in(&frame, &self.mass, &fm),
+            body: x.body.derivative_in(frame, &self.mass, &fm),
             autopilot: out.integrator_rates,
             gusts: self.gusts.map_or_else(GustState::default, |d| d.derivative(&x.gusts, noise)),
         }
