@@ -20,6 +20,7 @@ pub const LANES: usize = 4;
 /// per lane. Implemented by `f64` (one lane, masks are `bool`) and `F64x4`.
 pub trait Real:
     Copy
+    + Default
     + std::fmt::Debug
     + PartialEq
     + Add<Output = Self>
@@ -127,8 +128,8 @@ impl Real for f64 {
     }
 }
 
-/// Four doubles, one per lane.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// Four doubles, one per lane (`Default`: zeros).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[repr(C, align(32))]
 pub struct F64x4(pub [f64; LANES]);
 
