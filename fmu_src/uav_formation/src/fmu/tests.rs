@@ -401,6 +401,22 @@ fn a_speed_the_six_dof_cannot_trim_is_refused_at_initialization() {
     assert_eq!(unsafe { fmi2ExitInitializationMode(f.c) }, OK);
 }
 
+/// An airspeed whose trim equations overflow (V0 = 1e200 within V_max = 1e300: the parameter
+/// rules allow it) is refused the same way, promptly: the trim's Newton step used to hand a NaN
+/// Jacobian to nalgebra's SVD, which has no iteration limit, and initialization hung.
+#[test]
+fn an_airspeed_whose_trim_overflows_is_refused_instead_of_hanging() {
+    let f = Fmu::new("overflowing");
+    assert_eq!(f.set_int("uav_model", 2), OK);
+    assert_eq!(f.set_real("V_max", 1e300), OK);
+    assert_eq!(f.set_real("V0", 1e200), OK);
+    unsafe {
+        assert_eq!(fmi2EnterInitializationMode(f.c), OK);
+        assert_eq!(fmi2ExitInitializationMode(f.c), ERROR);
+    }
+    assert!(f.last_message().contains("no wings-level trim"), "{}", f.last_message());
+}
+
 // ----- time, work and corrupted states (the misuse suite's UavFormation cases) -------------------
 
 impl Fmu {

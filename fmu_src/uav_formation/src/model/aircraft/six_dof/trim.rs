@@ -95,6 +95,12 @@ pub fn trim(a: &Airframe, va: f64) -> Result<Trim, TrimError> {
             let col = (residuals(a, &mp, va, &(z + dz)) - residuals(a, &mp, va, &(z - dz))) / 2e-6;
             jac.set_column(k, &col);
         }
+        if !jac.iter().chain(r.iter()).all(|v| v.is_finite()) {
+            // nalgebra's SVD has no iteration limit and never converges on a NaN: an airspeed
+            // whose equations overflow (V_a = 1e200) would hang initialization. Stop here; the
+            // residual is not below 1e-8, so the check below refuses it (NoTrim).
+            break;
+        }
         let step =
             jac.svd(true, true).solve(&(-r), 1e-14).map_err(|e| TrimError::Singular { va, reason: e.to_string() })?;
         let next = z + step;
