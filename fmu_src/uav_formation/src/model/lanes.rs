@@ -3,10 +3,11 @@
 //! the RK4 stages), with the same operations in the same order and therefore the same bits.
 //!
 //! `F64x4` is a plain `[f64; 4]` whose operations are lane-by-lane loops that the compiler turns
-//! into SIMD instructions: two-wide SSE2 in the portable x86-64 build, four-wide AVX where the
-//! stage runs under `runtime_isa` (`formation/isa.rs`). Only correctly rounded IEEE operations
-//! (+, -, *, /, sqrt) and exact ones (comparisons, selections, sign flips) are used, never a
-//! fused multiply-add, so every instruction set gives the same bits.
+//! into SIMD instructions: two-wide SSE2 in the portable x86-64 build, four-wide AVX2 in the
+//! stage's version for CPUs that have it (`formation/isa.rs`, chosen at run time). Only
+//! correctly rounded IEEE operations (+, -, *, /, sqrt) and exact ones (comparisons, selections,
+//! sign flips) are used, never a fused multiply-add, so every instruction set gives the same
+//! bits.
 //!
 //! Branches become selections: both sides are computed and a mask picks one per lane. A side
 //! that is not picked may hold anything (a division by zero, say), as it never reaches a result.
