@@ -91,6 +91,32 @@ fn a_lost_uav_freezes_at_its_state_at_the_loss_time() {
     assert_eq!(lossy.outputs().uavs[2].phase, reference.outputs().uavs[2].phase);
 }
 
+/// A lost agent's copies of the desired shifts freeze with its aircraft (`derivative_into`), even
+/// with the adaptation law on and before the re-linking (detection after 10 s, so the lost agent
+/// still has its neighbours and errors that are not zero): in the ring with adaptation always on,
+/// UAV 3 lost at 0.3 s keeps the copies it had then, bit for bit, while a living agent's copies
+/// move (the law is acting).
+/// Nobody reads a lost agent's copies in co-simulation, but they are continuous states: Model
+/// Exchange and a saved FMU state show them.
+#[test]
+fn a_lost_agents_copies_freeze_with_adaptation_on() {
+    let p = FormationParams {
+        adaptation: AdaptationMode::Always,
+        topology: crate::model::params::Topology::Ring,
+        lost_uav: 3,
+        loss_time: 0.3,
+        detection_delay: 10.0,
+        ..kinematic(4)
+    };
+    let mut f = start(p);
+    advance_to(&mut f, 0.3, 0.1, &[]);
+    let (lost_at_loss, living_at_loss) = (f.state().copies[2], f.state().copies[0]);
+    advance_to(&mut f, 2.0, 0.1, &[]);
+    assert!(!f.status()[2].alive && f.status()[2].linked, "lost, not yet re-linked");
+    assert_eq!(f.state().copies[2], lost_at_loss, "the lost agent's copies");
+    assert_ne!(f.state().copies[0], living_at_loss, "a living agent's copies adapt");
+}
+
 /// The re-linking happens at loss + detection_delay, not before: until then the lost UAV stays a
 /// member of the graph (its neighbours keep using its last state), and the Relinked event comes
 /// out of the communication step that contains the due time. Loss at 300 s, delay 20.003 s.
