@@ -361,7 +361,13 @@ fn threads_give_the_same_bits() {
             gusts: crate::model::params::GustIntensity::Moderate,
             ..FormationParams::defaults(n)
         };
-        let env = Environment { wind: Wind { north: 1.0, east: -0.5, down: 0.0 }, ..Environment::default() };
+        // A moving target, so that the stages' times matter (the target is extrapolated to each).
+        let env = Environment {
+            wind: Wind { north: 1.0, east: -0.5, down: 0.0 },
+            target_velocity_north: 0.8,
+            target_velocity_east: -0.4,
+            ..Environment::default()
+        };
         let mut sim = crate::model::simulation::Simulation::new(p, env, 0.0).expect("builds");
         let mut t = 0.0;
         while t < t_end {
