@@ -145,9 +145,19 @@ pub fn sin_cos<T: Real>(x: T) -> (T, T) {
     let cos = T::select(odd ^ two, -cos, cos);
     let outside = !xa.lt(s(LARGEST)); // also NaN
     if T::any(outside) {
-        return (T::select(outside, x.map(f64::sin), sin), T::select(outside, x.map(f64::cos), cos));
+        let (libm_sin, libm_cos) = sin_cos_libm(x);
+        return (T::select(outside, libm_sin, sin), T::select(outside, libm_cos, cos));
     }
     (sin, cos)
+}
+
+/// libm's sine and cosine lane by lane, for [`sin_cos`]'s huge or NaN arguments. Out of line and
+/// cold: inlined, LLVM computes libm's `sincos` of every lane before the branch (the intrinsics
+/// are speculatable), which more than doubled the cost of an inlined `sin_cos`.
+#[cold]
+#[inline(never)]
+fn sin_cos_libm<T: Real>(x: T) -> (T, T) {
+    (x.map(f64::sin), x.map(f64::cos))
 }
 
 /// atan2(y[i], x[i]) for every i into `out`.

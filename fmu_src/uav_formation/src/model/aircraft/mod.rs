@@ -153,7 +153,10 @@ pub trait Aircraft: Clone + Debug + Serialize + DeserializeOwned + PartialEq + S
     /// `frames[k]`, under the commands in lane k and the gust noise `noise[k]` (`noise` empty:
     /// none), into `out[k]`; a UAV that is not `alive[k]` is
     /// frozen (an exact zero rate, x - x). The same values as `derivative` one by one, which the
-    /// default does; a model may evaluate its equations in the lanes (`lanes::Real`).
+    /// default does; a model may evaluate its equations in the lanes (`lanes::Real`). Inlined
+    /// into the stage, so that a model's `derivative_in`, if inlined too, is compiled into the
+    /// stage's AVX2 half (formation/isa.rs).
+    #[inline(always)]
     #[allow(clippy::too_many_arguments)] // the block's states, frames, commands, wind, noise, alive, out
     fn derivatives_block(
         &self,

@@ -39,6 +39,7 @@ impl AirData {
     }
 
     /// [`Self::new`] with the state's own `frame`.
+    #[inline(always)] // into the 6-DOF's derivative_in
     pub fn in_frame(x: &RigidBodyState, frame: &Frame, wind_ned: &Vector3<f64>, gust_body: &Vector3<f64>) -> Self {
         let relative = Self::relative_velocity(x, frame, wind_ned, gust_body);
         let airspeed = relative.norm();

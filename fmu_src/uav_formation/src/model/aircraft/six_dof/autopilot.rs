@@ -30,6 +30,7 @@ pub struct AutopilotState {
 }
 
 impl AutopilotState {
+    #[inline]
     pub fn add_scaled(&self, h: f64, r: &Self) -> Self {
         AutopilotState {
             course: self.course + h * r.course,
@@ -59,6 +60,7 @@ pub struct AutopilotOutput {
 
 /// A PI law u = offset + k_p e + k_i I saturated to [lo, hi], with conditional integration:
 /// returns (u, I') where I' = e unless u is pinned at a limit and e pushes it further out.
+#[inline(always)]
 fn pi_clamped(kp: f64, ki: f64, e: f64, integral: f64, offset: f64, lo: f64, hi: f64) -> (f64, f64) {
     let u = offset + kp * e + ki * integral;
     let pushing_out = (u >= hi && ki * e > 0.0) || (u <= lo && ki * e < 0.0);
@@ -68,6 +70,7 @@ fn pi_clamped(kp: f64, ki: f64, e: f64, integral: f64, offset: f64, lo: f64, hi:
 impl Autopilot {
     /// The control laws at state `x` with integrators `i`, for commands `cmd`.
     /// `course` and `groundspeed` are chi and V_g of the state (horizontal ground velocity).
+    #[inline(always)] // into the 6-DOF's derivative_in
     pub fn control(
         &self,
         x: &RigidBodyState,

@@ -30,23 +30,47 @@ pub fn gravity_force(mass: f64, att: &EulerAngles) -> Vector3<f64> {
     mass * GRAVITY * Vector3::new(-st, ct * sp, ct * cp)
 }
 
+/// What the aerodynamics derives from the airframe's constants, once per aircraft instead of at
+/// every evaluation (`SixDofAircraft` keeps it next to its airframe).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AeroConstants {
+    /// exp(-M alpha0): eq. 4.10's two exponentials as exp(M alpha) times and over it (a normal
+    /// number for M alpha0 < 708; the Zagi's M alpha0 is 23.6).
+    pub blend_scale: f64,
+    /// pi e AR, eq. 4.11's induced-drag divisor.
+    pub pi_e_ar: f64,
+}
+
+impl AeroConstants {
+    pub fn of(a: &Airframe) -> Self {
+        AeroConstants { blend_scale: (-a.m_blend * a.alpha0).exp(), pi_e_ar: PI * a.e * a.aspect_ratio() }
+    }
+}
+
 /// Blending function sigma(alpha) of eq. 4.10 (1 beyond +-alpha0, 0 near zero).
 pub fn blending(a: &Airframe, alpha: f64) -> f64 {
-    let m = a.m_blend;
-    // Exponents clamped so that extreme angles stay finite (sigma is 1 there to machine precision).
-    let e1 = (-m * (alpha - a.alpha0)).clamp(-700.0, 700.0).exp();
-    let e2 = (m * (alpha + a.alpha0)).clamp(-700.0, 700.0).exp();
-    (1.0 + e1 + e2) / ((1.0 + e1) * (1.0 + e2))
+    blending_with(a, &AeroConstants::of(a), alpha)
+}
+
+/// Eq. 4.10 with one exponential: its e1 = exp(-M (alpha - alpha0)) and e2 = exp(M (alpha +
+/// alpha0)) have the constant product e1 e2 = exp(2 M alpha0), and since (1 + e1)(1 + e2) - e1 e2
+/// = 1 + e1 + e2, sigma = 1 - 1 / ((1 + 1/e1)(1 + 1/e2)), where 1/e1 = E k and 1/e2 = k / E with
+/// E = exp(M alpha) and k = exp(-M alpha0). The exponent is clamped so that E and 1/E stay
+/// finite; where E k or k / E overflows anyway, 1 / inf = 0 gives sigma = 1, its limit.
+fn blending_with(a: &Airframe, k: &AeroConstants, alpha: f64) -> f64 {
+    let e = (a.m_blend * alpha).clamp(-700.0, 700.0).exp();
+    let scale = k.blend_scale;
+    1.0 - 1.0 / ((1.0 + e * scale) * (1.0 + scale / e))
 }
 
 /// C_L(alpha) = (1 - sigma) (C_L0 + C_L_alpha alpha) + sigma 2 sign(alpha) sin^2 alpha cos alpha (eq. 4.9).
 pub fn lift_coefficient(a: &Airframe, alpha: f64) -> f64 {
-    lift_coefficient_with(a, alpha, vector_math::sin_cos(alpha))
+    lift_coefficient_with(a, &AeroConstants::of(a), alpha, vector_math::sin_cos(alpha))
 }
 
-/// [`lift_coefficient`] given (sin alpha, cos alpha).
-fn lift_coefficient_with(a: &Airframe, alpha: f64, (sin, cos): (f64, f64)) -> f64 {
-    let sigma = blending(a, alpha);
+/// [`lift_coefficient`] given the constants and (sin alpha, cos alpha).
+fn lift_coefficient_with(a: &Airframe, k: &AeroConstants, alpha: f64, (sin, cos): (f64, f64)) -> f64 {
+    let sigma = blending_with(a, k, alpha);
     let linear = a.c_l_0 + a.c_l_alpha * alpha;
     let flat_plate = 2.0 * alpha.signum() * (sin * sin) * cos;
     (1.0 - sigma) * linear + sigma * flat_plate
@@ -54,8 +78,12 @@ fn lift_coefficient_with(a: &Airframe, alpha: f64, (sin, cos): (f64, f64)) -> f6
 
 /// C_D(alpha) = C_D_p + (C_L0 + C_L_alpha alpha)^2 / (pi e AR) (eq. 4.11).
 pub fn drag_coefficient(a: &Airframe, alpha: f64) -> f64 {
+    drag_coefficient_with(a, &AeroConstants::of(a), alpha)
+}
+
+fn drag_coefficient_with(a: &Airframe, k: &AeroConstants, alpha: f64) -> f64 {
     let linear = a.c_l_0 + a.c_l_alpha * alpha;
-    a.c_d_p + linear * linear / (PI * a.e * a.aspect_ratio())
+    a.c_d_p + linear * linear / k.pi_e_ar
 }
 
 /// The elevator's drag increment (see [`ElevatorDrag`]).
@@ -93,13 +121,16 @@ pub fn forces_moments(
     air: &AirData,
     d: &Deflections,
 ) -> ForcesMoments {
-    forces_moments_in(a, on, x, &x.frame(), air, d)
+    forces_moments_in(a, &AeroConstants::of(a), on, x, &x.frame(), air, d)
 }
 
-/// [`forces_moments`] with the state's own `frame` (gravity from its sines and cosines: the
-/// same numbers as `gravity_force`).
+/// [`forces_moments`] with the airframe's `AeroConstants` and the state's own `frame` (gravity
+/// from its sines and cosines: the same numbers as `gravity_force`).
+#[allow(clippy::too_many_arguments)] // the airframe and its constants, switches, state, frame, air, deflections
+#[inline(always)] // into the 6-DOF's derivative_in
 pub fn forces_moments_in(
     a: &Airframe,
+    k: &AeroConstants,
     on: ForceSwitches,
     x: &RigidBodyState,
     frame: &Frame,
@@ -119,8 +150,9 @@ pub fn forces_moments_in(
         let qbar_s = 0.5 * a.rho * va * va * a.s; // dynamic pressure times wing area
         let (bt, ct) = (a.b / (2.0 * va), a.c / (2.0 * va)); // non-dimensionalising rates
         let (sa, ca) = vector_math::sin_cos(alpha);
-        let lift = qbar_s * (lift_coefficient_with(a, alpha, (sa, ca)) + a.c_l_q * ct * q + a.c_l_delta_e * d.elevator);
-        let drag = qbar_s * (drag_coefficient(a, alpha) + a.c_d_q * ct * q + elevator_drag(a, d.elevator));
+        let lift =
+            qbar_s * (lift_coefficient_with(a, k, alpha, (sa, ca)) + a.c_l_q * ct * q + a.c_l_delta_e * d.elevator);
+        let drag = qbar_s * (drag_coefficient_with(a, k, alpha) + a.c_d_q * ct * q + elevator_drag(a, d.elevator));
         force.x += -drag * ca + lift * sa; // lift and drag rotated from stability to body axes
         force.z += -drag * sa - lift * ca;
         force.y +=
@@ -440,11 +472,16 @@ mod tests {
     /// +alpha0, 0 above) and s_2 = e2 / (1 + e2) = 1 / (1 + exp(-M (alpha + alpha0))) (0 below
     /// -alpha0, 1 above): the stall blend is 0 between the two stall angles and 1 outside. Checked
     /// for the Zagi's steep blend and for gentle ones (M alpha0 of order 1, where the 1 in the
-    /// numerator is not negligible against e1 e2). Tolerance: the exponents are exact negatives
-    /// of each other in the two forms (negation is exact), exp is within an ulp, and sigma moves
-    /// by at most 1/4 of a relative change of e1 or e2 (the logistic's slope); each form adds
-    /// four roundings of numbers of at most 1 (two in the sums and products, two in the
-    /// divisions): below 10 eps, so 16 eps.
+    /// numerator is not negligible against e1 e2). Tolerance (u = eps / 2): `blending` forms
+    /// exp(M (alpha - alpha0)) as exp(M alpha) exp(-M alpha0), whose exponents are rounded to
+    /// u |M alpha| and u M alpha0, plus two exps and a product: a relative error of
+    /// u (|M alpha| + M alpha0 + 3). The logistic s moves by s (1 - s) times a relative change of
+    /// its exponential, s (1 - s) <= 1/4 and s (1 - s) |x| <= 0.23 at x = M (alpha - alpha0), and
+    /// |M alpha| <= M alpha0 + |x|: at most u ((2 M alpha0 + 3) / 4 + 0.23), 6.5 eps for the Zagi's
+    /// M alpha0 = 23.6. Only one step is in transition at a time (their centres are 2 M alpha0
+    /// apart; for the gentle blends the bound is below 2 eps anyway). The test's form rounds only
+    /// M (alpha - alpha0) (s (1 - s) |x| u: 0.23 eps), and each form adds four roundings of
+    /// numbers of at most 2 (4 eps): below 11 eps, so 16 eps.
     #[test]
     fn blending_is_one_minus_two_logistic_steps() {
         for (m_blend, alpha0) in [(50.0, 0.4712), (2.0, 0.3), (8.0, 0.25)] {
@@ -460,6 +497,22 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// Far beyond stall, at the largest angle of attack atan2 gives and at ones the exponent's
+    /// clamp cuts (a state gone wild), the one-exponential form stays finite and is 1 (sigma's
+    /// limit) to the rounding of 1 - 1 / (1 + E k)(1 + k / E), whose product is at least
+    /// exp(M pi - M alpha0) = 1e58 here: sigma is 1 to within an ulp of 1; NaN stays NaN.
+    #[test]
+    fn blending_is_one_far_beyond_stall_and_finite_at_any_angle() {
+        let a = Airframe::zagi();
+        for alpha in [PI, 1e3, 1e300, f64::INFINITY] {
+            for alpha in [alpha, -alpha] {
+                let sigma = blending(&a, alpha);
+                assert!((sigma - 1.0).abs() <= EPS, "alpha {alpha}: sigma {sigma}");
+            }
+        }
+        assert!(blending(&a, f64::NAN).is_nan());
     }
 
     /// The blend is linear lift below stall and flat-plate lift beyond it (eq. 4.9 limits).

@@ -52,6 +52,7 @@ pub struct GustState {
 }
 
 impl StateVector for GustState {
+    #[inline]
     fn add_scaled(&self, h: f64, r: &Self) -> Self {
         GustState {
             u: self.u + h * r.u,

@@ -21,11 +21,10 @@ use crate::model::angles::wrap;
 use crate::model::guidance::Steering;
 use crate::model::integrator::StateVector;
 use crate::model::params::{GustIntensity, InitialCondition};
-use crate::model::vector_math;
 use air_data::AirData;
 use airframe::Airframe;
 use autopilot::{Autopilot, AutopilotOutput, AutopilotState};
-use forces::{ForceSwitches, forces_moments_in};
+use forces::{AeroConstants, ForceSwitches, forces_moments_in};
 use gains::{AutopilotDesign, Gains};
 use gusts::{Dryden, GustState};
 use nalgebra::Vector3;
@@ -39,6 +38,8 @@ use trim::{TrimError, heading_for_course, level_state, trim};
 pub struct SixDofAircraft {
     pub airframe: Airframe,
     pub mass: MassProperties,
+    /// The aerodynamics' constants of `airframe`.
+    pub aero: AeroConstants,
     pub forces: ForceSwitches,
     pub transfer_functions: TransferFunctions,
     pub autopilot: Autopilot,
@@ -56,6 +57,7 @@ pub struct SixDofState {
 }
 
 impl StateVector for SixDofState {
+    #[inline]
     fn add_scaled(&self, h: f64, r: &Self) -> Self {
         SixDofState {
             body: self.body.add_scaled(h, &r.body),
@@ -80,6 +82,7 @@ impl SixDofAircraft {
         let mut ac = SixDofAircraft {
             airframe,
             mass: MassProperties::of(&airframe),
+            aero: AeroConstants::of(&airframe),
             forces: ForceSwitches::default(),
             transfer_functions: tf,
             autopilot: Autopilot { design, gains, trim: t },
@@ -154,6 +157,7 @@ impl Aircraft for SixDofAircraft {
         self.derivative_in(x, &x.body.frame(), cmd, wind, noise)
     }
 
+    #[inline(always)] // with its parts, into the stage's AVX2 half (formation/isa.rs)
     fn derivative_in(
         &self,
         x: &SixDofState,
@@ -165,7 +169,7 @@ impl Aircraft for SixDofAircraft {
         let air = AirData::in_frame(&x.body, frame, &wind_vector(wind), &self.gust_velocity(x));
         let (course, vg) = frame.course_and_groundspeed();
         let out = self.autopilot.control(&x.body, &air, cmd, course, vg, &x.autopilot);
-        let fm = forces_moments_in(&self.airframe, self.forces, &x.body, frame, &air, &out.deflections);
+        let fm = forces_moments_in(&self.airframe, &self.aero, self.forces, &x.body, frame, &air, &out.deflections);
         SixDofState {
             body: x.body.derivative_in(frame, &self.mass, &fm),
             autopilot: out.integrator_rates,
@@ -195,6 +199,7 @@ impl Aircraft for SixDofAircraft {
     /// What a stage reads (`Kinematics`' position, course and horizontal airspeed; the airspeed
     /// and groundspeed are left out as NaN, as with the kinematic model) and the attitude frame,
     /// which the stage hands to `derivative_in`: one frame per evaluation.
+    #[inline(always)] // into the stage's AVX2 half (formation/isa.rs), the frame's lanes in one register
     fn stage_kinematics(&self, x: &SixDofState, wind: &Wind) -> (Kinematics, rigid_body::Frame) {
         let frame = x.body.frame();
         let v = frame.ned_velocity;
@@ -203,7 +208,7 @@ impl Aircraft for SixDofAircraft {
             north: x.body.position.x,
             east: x.body.position.y,
             altitude: x.body.altitude(),
-            course: vector_math::atan2(v.y, v.x),
+            course: frame.course,
             airspeed: f64::NAN,
             groundspeed: f64::NAN,
             horizontal_airspeed: (an * an + ae * ae).sqrt(),

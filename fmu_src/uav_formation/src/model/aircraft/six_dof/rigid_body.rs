@@ -29,6 +29,7 @@ pub struct RigidBodyState {
 }
 
 impl StateVector for RigidBodyState {
+    #[inline]
     fn add_scaled(&self, h: f64, r: &Self) -> Self {
         RigidBodyState {
             position: self.position + h * r.position,
@@ -77,10 +78,11 @@ impl MassProperties {
     }
 }
 
-/// The attitude's sines and cosines, the body-to-NED rotation and the NED velocity of one state,
-/// computed once for everything an evaluation derives from them (air data, gravity, the
-/// kinematic equations, course and groundspeed): three sine/cosine pairs per evaluation instead
-/// of three per use. The same numbers, bit for bit, as computing them at each use.
+/// The attitude's sines and cosines, the body-to-NED rotation, the NED velocity and the course
+/// and groundspeed of one state, computed once for everything an evaluation derives from them
+/// (air data, gravity, the kinematic equations, the guidance and the course loop): three
+/// sine/cosine pairs and one arctangent per evaluation instead of some per use. The same
+/// numbers, bit for bit, as computing them at each use.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Frame {
     pub sin_phi: f64,
@@ -91,6 +93,10 @@ pub struct Frame {
     pub rotation: Rotation3<f64>,
     /// (p_n', p_e', p_d') = R_b^v (u, v, w) (eq. 3.14).
     pub ned_velocity: Vector3<f64>,
+    /// Course over ground chi = atan2(p_e', p_n') (rad).
+    pub course: f64,
+    /// Horizontal groundspeed V_g = |(p_n', p_e')| (m/s).
+    pub groundspeed: f64,
 }
 
 impl Default for Frame {
@@ -103,6 +109,8 @@ impl Default for Frame {
             cos_theta: 1.0,
             rotation: Rotation3::identity(),
             ned_velocity: Vector3::zeros(),
+            course: 0.0,
+            groundspeed: 0.0,
         }
     }
 }
@@ -110,14 +118,14 @@ impl Default for Frame {
 impl Frame {
     /// Course over ground chi = atan2(p_e', p_n') and horizontal groundspeed.
     pub fn course_and_groundspeed(&self) -> (f64, f64) {
-        let v = self.ned_velocity;
-        (vector_math::atan2(v.y, v.x), (v.x * v.x + v.y * v.y).sqrt())
+        (self.course, self.groundspeed)
     }
 }
 
 impl RigidBodyState {
     /// The state's [`Frame`]; the rotation matrix is nalgebra's `Rotation3::from_euler_angles`
     /// (the same products in the same order).
+    #[inline(always)] // into the stage's AVX2 half (formation/isa.rs), where its lanes are one register
     pub fn frame(&self) -> Frame {
         // The three angles' sines and cosines in one call, one lane each (the same bits as three).
         let a = &self.attitude;
@@ -134,13 +142,16 @@ impl RigidBodyState {
             cp * sr,
             cp * cr,
         ));
+        let v = rotation * self.velocity;
         Frame {
             sin_phi: sr,
             cos_phi: cr,
             sin_theta: sp,
             cos_theta: cp,
             rotation,
-            ned_velocity: rotation * self.velocity,
+            ned_velocity: v,
+            course: vector_math::atan2(v.y, v.x),
+            groundspeed: (v.x * v.x + v.y * v.y).sqrt(),
         }
     }
 
@@ -170,6 +181,7 @@ impl RigidBodyState {
     }
 
     /// [`Self::derivative`] with the state's own `frame`.
+    #[inline(always)] // into the 6-DOF's derivative_in
     pub fn derivative_in(&self, frame: &Frame, mp: &MassProperties, fm: &ForcesMoments) -> RigidBodyState {
         let (u, v, w) = (self.velocity.x, self.velocity.y, self.velocity.z);
         let (p, q, r) = (self.rates.x, self.rates.y, self.rates.z);
