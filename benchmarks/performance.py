@@ -115,20 +115,27 @@ def fmu_loop(fmu: Path, model: str, threads: int | None = None):
 
 
 def threads_speedup(fmu: Path, repeat: int):
-    """Kinematic doStep loop of `fmu` with threads = 1 and threads = 0 (one per core): the ns per
-    UAV-step of each (medians of `repeat`) and whether both runs end with the same bits."""
+    """Kinematic doStep loop of `fmu` with threads = 1 and threads = 0 (one per core), measured in
+    alternation (one run of each per round, `repeat` rounds, both instances alive), so that this
+    machine's slow drifts hit both alike: the ns per UAV-step of each (medians), the median of
+    the rounds' ratios, and whether both runs end with the same bits."""
     md = read_model_description(str(fmu))
     n = sum(1 for v in md.modelVariables if v.name.endswith(".north0"))
     outputs = [v.valueReference for v in md.modelVariables if v.causality == "output" and v.type == "Real"]
     steps = max(1, TARGET_UAV_STEPS["kinematic"] // (INTERNAL * n))
-    result, finals = {}, {}
-    for threads in (1, 0):
-        loop = fmu_loop(fmu, "kinematic", threads)
-        result[threads], _ = median_ns_per_uav_step(loop, n, steps, repeat)
-        finals[threads] = loop.s.getReal(outputs)
+    loops = {threads: fmu_loop(fmu, "kinematic", threads) for threads in (1, 0)}
+    for loop in loops.values():
+        loop.run(max(1, steps // 10))  # warm up (caches, first-step allocations, the pool)
+    runs = {1: [], 0: []}
+    for _ in range(repeat):
+        for threads, loop in loops.items():
+            runs[threads].append(loop.run(steps) / (steps * INTERNAL * n) * 1e9)
+    finals = {threads: loop.s.getReal(outputs) for threads, loop in loops.items()}
+    for loop in loops.values():
         loop.close()
     same = all(a == b or (a != a and b != b) for a, b in zip(finals[1], finals[0]))
-    return result[1], result[0], same
+    ratio = statistics.median(a / b for a, b in zip(runs[1], runs[0]))
+    return statistics.median(runs[1]), statistics.median(runs[0]), ratio, same
 
 
 def median_ns_per_uav_step(loop, n, steps, repeat):
@@ -249,9 +256,10 @@ def main():
     for row in rows:
         print(f"{row['N']:>6} " + " ".join(f"{row[k]:>18.1f}" for k in keys))
     print(f"per doStep call: MovingTarget (standing; the FMI layer) {layer_ns:.0f} ns, C floor FMU {floor_ns:.0f} ns")
-    one, all_cores, same = threads
+    one, all_cores, ratio, same = threads
     print(f"N = {max(args.sizes)}, kinematic: threads = 1 {one:.1f} ns, threads = 0 ({os.cpu_count()} cores) "
-          f"{all_cores:.1f} ns per UAV-step: {one / all_cores:.2f}x; final outputs "
+          f"{all_cores:.1f} ns per UAV-step (medians): {one / all_cores:.2f}x, median of the rounds' ratios "
+          f"{ratio:.2f}x; final outputs "
           f"{'bit-identical' if same else 'DIFFER'}")
     bare, point, full = sweep_times
     print(f"a 900 s kinematic 4-UAV run: bare doStep loop {bare:.3f} s, sweep point {point:.3f} s "

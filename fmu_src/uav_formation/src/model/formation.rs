@@ -19,6 +19,7 @@ use serde::{Deserialize, Serialize};
 mod exchange;
 mod isa;
 mod pool;
+mod pooled_step;
 mod stage;
 mod workspace;
 pub use exchange::STATES_PER_UAV;
@@ -37,15 +38,6 @@ impl StateVector for DesiredCopies {
 pub struct FormationState<S> {
     pub aircraft: Vec<S>,
     pub copies: Vec<DesiredCopies>,
-}
-
-impl<S: StateVector> StateVector for FormationState<S> {
-    fn add_scaled(&self, h: f64, r: &Self) -> Self {
-        FormationState {
-            aircraft: self.aircraft.add_scaled(h, &r.aircraft),
-            copies: self.copies.add_scaled(h, &r.copies),
-        }
-    }
 }
 
 /// Discrete state of one UAV.
@@ -267,11 +259,9 @@ impl<A: Aircraft> Formation<A> {
         let mut ws = std::mem::take(&mut self.workspace);
         while self.time < t_end {
             let stop = self.next_event_time().map_or(t_end, |te| te.min(t_end));
-            let mut dt = (stop - self.time).min(h);
-            // Merge a sliver left by floating-point drift into this step rather than take it alone.
-            if stop - (self.time + dt) <= TIME_EPS * h.max(stop.abs()) {
-                dt = stop - self.time;
-            }
+            // A full step, or the rest up to `stop` when that is shorter, or longer only by a
+            // sliver left by floating-point drift (merged into this step rather than taken alone).
+            let dt = if stop - (self.time + h) <= TIME_EPS * h.max(stop.abs()) { stop - self.time } else { h };
             if dt > 0.0 {
                 self.draw_gust_noise(dt, &mut ws.noise);
                 let mut state = std::mem::take(&mut self.state);

@@ -10,7 +10,7 @@ use super::workspace::{Geometry, Workspace};
 use super::{Formation, FormationState};
 use crate::model::aircraft::{Aircraft, GustNoise, Kinematics};
 use crate::model::guidance::{Flight, orbit_commands_in};
-use crate::model::integrator::{Rk4Buffers, StateVector, rk4_step_in_place};
+use crate::model::integrator::rk4_step_in_place;
 use crate::model::lanes::{F64x4, LANES, Real};
 use crate::model::phase::{
     Coordination, CoordinationLanes, DesiredCopies, Neighbour, OrbitPosition, adaptation_rate, coordinate_lanes,
@@ -240,10 +240,8 @@ impl<A: Aircraft> Formation<A> {
 
 impl<A: Aircraft> Formation<A> {
     /// One RK4 step of `h` from `x` at `t`, in place: `integrator::rk4_step_in_place` on one
-    /// thread; on the formation's pool the same sequence with its combinations (the stage states
-    /// and the final accumulation) over the stage's ranges too, so that nothing of a step but
-    /// the events runs on one thread. Element by element they are the same operations in the
-    /// same order, so the result is the same bits (`threads_give_the_same_bits`).
+    /// thread; on the formation's pool the same operations in five parallel regions
+    /// (`pooled_step.rs`), so the result is the same bits (`threads_give_the_same_bits`).
     pub(super) fn rk4_step(
         &self,
         t: f64,
@@ -251,60 +249,12 @@ impl<A: Aircraft> Formation<A> {
         h: f64,
         ws: &mut Workspace<A::State, A::Frame>,
     ) {
-        let Workspace { rk4, geometry, noise } = ws;
-        let Some(pool) = self.pool.get() else {
-            return rk4_step_in_place(t, x, h, rk4, |t, x, rate| self.derivative_into(t, x, noise, geometry, rate));
-        };
-        let chunk = self.chunk(x.aircraft.len());
-        let Rk4Buffers { rates: [k1, k2, k3, k4], stage } = rk4;
-        if stage.aircraft.len() != x.aircraft.len() {
-            stage.clone_from(x); // sized once; every element is overwritten
+        match self.pool.get() {
+            Some(pool) => self.rk4_step_pooled(pool, t, x, h, ws),
+            None => {
+                let Workspace { rk4, geometry, noise, .. } = ws;
+                rk4_step_in_place(t, x, h, rk4, |t, x, rate| self.derivative_into(t, x, noise, geometry, rate))
+            }
         }
-        let set = |stage: &mut FormationState<A::State>,
-                   x: &FormationState<A::State>,
-                   h: f64,
-                   k: &FormationState<A::State>| {
-            pool.install(|| {
-                set_scaled_in_ranges(&mut stage.aircraft, &x.aircraft, h, &k.aircraft, chunk);
-                set_scaled_in_ranges(&mut stage.copies, &x.copies, h, &k.copies, chunk);
-            })
-        };
-        self.derivative_into(t, x, noise, geometry, k1);
-        set(stage, x, 0.5 * h, k1);
-        self.derivative_into(t + 0.5 * h, stage, noise, geometry, k2);
-        set(stage, x, 0.5 * h, k2);
-        self.derivative_into(t + 0.5 * h, stage, noise, geometry, k3);
-        set(stage, x, h, k3);
-        self.derivative_into(t + h, stage, noise, geometry, k4);
-        let terms = [(h / 6.0, &*k1), (h / 3.0, &*k2), (h / 3.0, &*k3), (h / 6.0, &*k4)];
-        pool.install(|| {
-            accumulate_in_ranges(&mut x.aircraft, terms.map(|(h, k)| (h, &k.aircraft[..])), chunk);
-            accumulate_in_ranges(&mut x.copies, terms.map(|(h, k)| (h, &k.copies[..])), chunk);
-        });
     }
-}
-
-/// `out = x + h k` element by element, range by range (`StateBuffer::set_scaled`'s operations).
-fn set_scaled_in_ranges<S: StateVector + Send + Sync>(out: &mut [S], x: &[S], h: f64, k: &[S], chunk: usize) {
-    (out.par_chunks_mut(chunk), x.par_chunks(chunk), k.par_chunks(chunk)).into_par_iter().for_each(|(out, x, k)| {
-        for ((o, x), k) in out.iter_mut().zip(x).zip(k) {
-            *o = x.add_scaled(h, k);
-        }
-    });
-}
-
-/// `x = (((x + h1 k1) + h2 k2) + h3 k3) + h4 k4` element by element, range by range
-/// (`StateBuffer::add_scaled4_assign`'s operations).
-fn accumulate_in_ranges<S: StateVector + Send + Sync>(
-    x: &mut [S],
-    [(h1, a), (h2, b), (h3, c), (h4, d)]: [(f64, &[S]); 4],
-    chunk: usize,
-) {
-    let ranges =
-        (x.par_chunks_mut(chunk), a.par_chunks(chunk), b.par_chunks(chunk), c.par_chunks(chunk), d.par_chunks(chunk));
-    ranges.into_par_iter().for_each(|(x, a, b, c, d)| {
-        for ((((x, a), b), c), d) in x.iter_mut().zip(a).zip(b).zip(c).zip(d) {
-            *x = x.add_scaled(h1, a).add_scaled(h2, b).add_scaled(h3, c).add_scaled(h4, d);
-        }
-    });
 }

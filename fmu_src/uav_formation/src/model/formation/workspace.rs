@@ -31,7 +31,7 @@ impl<S: crate::model::integrator::StateVector> StateBuffer for FormationState<S>
 
 /// Per-stage quantities of every UAV, written by `Formation::orbit_angles` and
 /// `Formation::derivative_into` (`stage.rs`).
-#[derive(Debug, Default)]
+#[derive(Debug)]
 pub(super) struct Geometry<F> {
     /// What the guidance reads from each aircraft's state.
     pub(super) kinematics: Vec<Kinematics>,
@@ -41,6 +41,12 @@ pub(super) struct Geometry<F> {
     pub(super) angles: Vec<OrbitPosition>,
     /// Whether each UAV's target could not be orbited (`Formation::update_outputs`).
     pub(super) unorbitable: Vec<bool>,
+}
+
+impl<F> Default for Geometry<F> {
+    fn default() -> Self {
+        Geometry { kinematics: Vec::new(), frames: Vec::new(), angles: Vec::new(), unorbitable: Vec::new() }
+    }
 }
 
 impl<F: Copy + Default> Geometry<F> {
@@ -57,6 +63,9 @@ impl<F: Copy + Default> Geometry<F> {
 pub(super) struct Workspace<S, F> {
     pub(super) rk4: Rk4Buffers<FormationState<S>>,
     pub(super) geometry: Geometry<F>,
+    /// The pooled step's second stage state and second geometry (`pooled_step.rs`).
+    pub(super) spare_stage: FormationState<S>,
+    pub(super) spare_geometry: Geometry<F>,
     /// The step's gust noise, one entry per UAV (empty without gusts).
     pub(super) noise: Vec<GustNoise>,
 }
@@ -65,12 +74,9 @@ impl<S, F> Default for Workspace<S, F> {
     fn default() -> Self {
         Workspace {
             rk4: Rk4Buffers { rates: Default::default(), stage: Default::default() },
-            geometry: Geometry {
-                kinematics: Vec::new(),
-                frames: Vec::new(),
-                angles: Vec::new(),
-                unorbitable: Vec::new(),
-            },
+            geometry: Geometry::default(),
+            spare_stage: FormationState::default(),
+            spare_geometry: Geometry::default(),
             noise: Vec::new(),
         }
     }
