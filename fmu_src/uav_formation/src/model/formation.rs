@@ -261,13 +261,15 @@ impl<A: Aircraft> Formation<A> {
             let stop = self.next_event_time().map_or(t_end, |te| te.min(t_end));
             // A full step, or the rest up to `stop` when that is shorter, or longer only by a
             // sliver left by floating-point drift (merged into this step rather than taken alone).
+            // dt > 0: stop > time (the loop's condition, and `next_event_time` only returns
+            // events after it), so stop - time is positive, and so is h.
             let dt = if stop - (self.time + h) <= TIME_EPS * h.max(stop.abs()) { stop - self.time } else { h };
-            if dt > 0.0 {
-                self.draw_gust_noise(dt, &mut ws.noise);
-                let mut state = std::mem::take(&mut self.state);
-                self.rk4_step(self.time, &mut state, dt, &mut ws);
-                self.state = state;
-            }
+            self.draw_gust_noise(dt, &mut ws.noise);
+            let mut state = std::mem::take(&mut self.state);
+            self.rk4_step(self.time, &mut state, dt, &mut ws);
+            self.state = state;
+            // Exactly on `stop` when the step ends there: time + (stop - time) can miss it by an
+            // ulp (when time < stop / 2 the difference is rounded).
             self.time = if self.time + dt >= stop { stop } else { self.time + dt };
             self.fire_due_events(events);
         }

@@ -264,6 +264,27 @@ fn one_rk4_step_per_step_size_whatever_the_communication_steps() {
     assert_eq!(steps_to(&mut f, 20_100.0, 0.3), 10_000);
 }
 
+/// An advance ends exactly on its communication point, bit for bit, also when the last step is
+/// shorter than step_size and starts before half of that point, where stop - time is rounded and
+/// time + (stop - time) can miss stop by an ulp: 400 fresh formations advanced to a then b with
+/// b > 2 a and b - a < step_size (a from 1e-5 s to 4e-3 s, b = 2.37 a + 1.3e-6 s). Exact, as the
+/// time is set, not summed.
+#[test]
+fn an_advance_ends_exactly_on_its_communication_point() {
+    let mut missed = 0;
+    for j in 1..=400 {
+        let a = f64::from(j) * 1e-5;
+        let b = 2.37 * a + 1.3e-6;
+        let mut f = start(kinematic(4));
+        f.advance(a, Environment::default());
+        f.advance(b, Environment::default());
+        assert_eq!(f.time().to_bits(), b.to_bits(), "advanced to {a} then {b}: at {}", f.time());
+        missed += usize::from(a + (b - a) != b);
+    }
+    // The case the exact landing is for occurs among them (else the test would show nothing).
+    assert!(missed > 0, "no case where time + (stop - time) misses stop");
+}
+
 // ---------------------------------------------------------------------------------------------
 // The checks of a restored formation
 
