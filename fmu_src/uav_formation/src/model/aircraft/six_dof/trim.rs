@@ -65,10 +65,6 @@ fn residuals(a: &Airframe, mp: &MassProperties, va: f64, z: &Unknowns) -> Residu
     Residuals::new(dx.velocity.x, dx.velocity.y, dx.velocity.z, dx.rates.x, dx.rates.y, dx.rates.z)
 }
 
-/// Solves the trim at airspeed `va`. Gauss-Newton on the 6 accelerations in the 5 unknowns (the
-/// system is consistent: the airframe is symmetric, so beta* = delta_a* = 0 and the longitudinal
-/// equations fix alpha*, delta_e*, delta_t*). Central-difference Jacobian; stops when the
-/// residual is below 1e-13 m/s^2 or stalls. Fails if no trim exists (e.g. thrust too weak).
 /// Why an airframe cannot be trimmed at an airspeed.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum TrimError {
@@ -80,6 +76,11 @@ pub enum TrimError {
     NoTrim { va: f64, alpha: f64, throttle: f64, residual: f64 },
 }
 
+/// Solves the trim at airspeed `va`. Gauss-Newton on the 6 accelerations in the 5 unknowns (the
+/// system is consistent: the airframe is symmetric, so beta* = delta_a* = 0 and the longitudinal
+/// equations fix alpha*, delta_e*, delta_t*). Central-difference Jacobian; stops when the
+/// residual is below 1e-13 m/s^2 or stalls. Fails if no trim exists (e.g. thrust too weak).
+/// Stops with `NoTrim` on a non-finite residual or Jacobian (an airspeed whose forces overflow).
 pub fn trim(a: &Airframe, va: f64) -> Result<Trim, TrimError> {
     let mp = MassProperties::of(a);
     let mut z = Unknowns::new(0.1, 0.0, -0.2, 0.0, 0.7);
