@@ -291,6 +291,13 @@ impl<A: Aircraft> Formation<A> {
         noise.extend((0..self.state.aircraft.len()).map(|_| GustNoise { u: draw(), v: draw(), w: draw() }));
     }
 
+    /// The UAV (0-based) of the parameter-driven loss while it has yet to happen (`lost_uav` = 0:
+    /// none).
+    fn pending_loss(&self) -> Option<usize> {
+        let uav = usize::try_from(self.params.lost_uav).ok()?.checked_sub(1)?;
+        (!self.scheduled_loss_done).then_some(uav)
+    }
+
     /// The scheduled loss in elapsed time (`loss_time` is model time).
     fn scheduled_loss_time(&self) -> f64 {
         self.params.loss_time - self.start_time
@@ -298,7 +305,7 @@ impl<A: Aircraft> Formation<A> {
 
     /// The earliest pending event strictly after the current time.
     fn next_event_time(&self) -> Option<f64> {
-        let scheduled = (!self.scheduled_loss_done && self.params.lost_uav > 0).then(|| self.scheduled_loss_time());
+        let scheduled = self.pending_loss().map(|_| self.scheduled_loss_time());
         let detections = self
             .status
             .iter()
@@ -312,9 +319,8 @@ impl<A: Aircraft> Formation<A> {
     }
 
     fn fire_due_events(&mut self, events: &mut Vec<FormationEvent>) {
-        if !self.scheduled_loss_done && self.params.lost_uav > 0 && self.is_due(self.scheduled_loss_time()) {
+        if let Some(uav) = self.pending_loss().filter(|_| self.is_due(self.scheduled_loss_time())) {
             self.scheduled_loss_done = true;
-            let uav = (self.params.lost_uav - 1) as usize;
             // A loss time before the start is a loss at the start.
             let time = self.scheduled_loss_time().max(0.0);
             self.lose(uav, time, events);
@@ -411,11 +417,19 @@ impl<A: Aircraft> Formation<A> {
                 alive: true,
             };
         };
+        // The stage's ranges (one on one thread), UAV by UAV within each.
+        let chunk = self.chunk(n);
+        let range = |j: usize, slots: &mut [UavOutputs], flags: &mut [bool]| {
+            for (k, (s, f)) in slots.iter_mut().zip(flags).enumerate() {
+                fill(j * chunk + k, s, f);
+            }
+        };
         match self.pool.get() {
-            Some(pool) if n > 256 => pool.install(|| {
-                uavs.par_iter_mut().zip(unorbitable.par_iter_mut()).enumerate().for_each(|(i, (s, f))| fill(i, s, f))
+            Some(pool) => pool.install(|| {
+                let ranges = (uavs.par_chunks_mut(chunk), unorbitable.par_chunks_mut(chunk));
+                ranges.into_par_iter().enumerate().for_each(|(j, (s, f))| range(j, s, f))
             }),
-            _ => uavs.iter_mut().zip(unorbitable.iter_mut()).enumerate().for_each(|(i, (s, f))| fill(i, s, f)),
+            None => range(0, &mut uavs, &mut unorbitable),
         }
         let mut objective = 0.0;
         for (i, u) in uavs.iter().enumerate().filter(|(i, _)| self.status[*i].alive) {

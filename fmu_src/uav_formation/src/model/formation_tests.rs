@@ -442,9 +442,11 @@ fn a_stage_splits_into_four_ranges_per_thread_of_at_least_256_uavs() {
     assert_eq!((one.chunk(300), one.chunk(10_000)), (300, 10_000), "one thread: one range");
     let mut two = start(FormationParams { threads: 2, ..kinematic(300) });
     two.advance(0.1, env);
-    assert_eq!(two.chunk(100), 100, "256 UAVs or fewer: one range");
-    assert_eq!(two.chunk(256), 256);
-    assert_eq!(two.chunk(300), 256, "at least 256 UAVs per range");
+    for n in [1_usize, 100, 255, 256] {
+        assert_eq!(n.div_ceil(two.chunk(n)), 1, "256 UAVs or fewer: one range ({n})");
+    }
+    assert_eq!(two.chunk(257), 256, "at least 256 UAVs per range");
+    assert_eq!(two.chunk(300), 256);
     assert_eq!(two.chunk(10_000), 1252, "10,000 / (4 x 2) = 1250, rounded up to a multiple of 4");
     assert_eq!(two.chunk(40_001), 5004);
 }

@@ -45,14 +45,12 @@ pub(super) struct Range<'a, S, F> {
 }
 
 impl<A: Aircraft> Formation<A> {
-    /// UAVs per range: all of them on one thread; otherwise a few ranges per thread, a multiple
-    /// of the lane width.
+    /// UAVs per range: all of them on one thread; otherwise four ranges per thread of at least
+    /// `MIN_CHUNK` UAVs (so one range for up to `MIN_CHUNK`), a multiple of the lane width.
     pub(super) fn chunk(&self, n: usize) -> usize {
         match &self.pool.get() {
-            Some(pool) if n > MIN_CHUNK => {
-                n.div_ceil(4 * pool.current_num_threads()).max(MIN_CHUNK).next_multiple_of(4)
-            }
-            _ => n.max(1),
+            Some(pool) => n.div_ceil(4 * pool.current_num_threads()).max(MIN_CHUNK).next_multiple_of(4),
+            None => n.max(1),
         }
     }
 
