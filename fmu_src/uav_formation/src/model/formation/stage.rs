@@ -194,7 +194,9 @@ impl<A: Aircraft> Formation<A> {
     /// Right-hand side of the whole formation at time `t` under the step's gust noise (`noise[i]`
     /// for UAV i; empty = none), written into `rate`, with the stage's geometry in `geometry`:
     /// lost UAVs (gust filters included) and their copies are frozen. No allocation once both
-    /// have the formation's size.
+    /// have the formation's size. The rates in one range: the one-thread RK4 step and Model
+    /// Exchange (which never starts the pool) take it; the pooled step has its own regions
+    /// (`pooled_step.rs`).
     pub(super) fn derivative_into(
         &self,
         t: f64,
@@ -205,34 +207,21 @@ impl<A: Aircraft> Formation<A> {
     ) {
         self.orbit_angles(t, x, geometry);
         let n = x.aircraft.len();
-        let chunk = self.chunk(n);
         if rate.aircraft.len() != n {
             rate.aircraft.clone_from(&x.aircraft); // sized once; every element is overwritten
         }
         rate.copies.resize(n, DesiredCopies { next: 0.0, prev: 0.0 });
         let Geometry { kinematics, frames, angles, .. } = geometry;
-        let angles: &[OrbitPosition] = angles;
-        let body = |k: usize, xs, copies, kin, frames, rates, copy_rates| {
-            self.rates_of(Range { lo: k * chunk, xs, copies, kin, frames, rates, copy_rates }, noise, angles)
+        let range = Range {
+            lo: 0,
+            xs: &x.aircraft,
+            copies: &x.copies,
+            kin: kinematics,
+            frames,
+            rates: &mut rate.aircraft,
+            copy_rates: &mut rate.copies,
         };
-        match self.pool.get() {
-            Some(pool) => pool.install(|| {
-                (
-                    x.aircraft.par_chunks(chunk),
-                    x.copies.par_chunks(chunk),
-                    kinematics.par_chunks(chunk),
-                    frames.par_chunks(chunk),
-                    rate.aircraft.par_chunks_mut(chunk),
-                    rate.copies.par_chunks_mut(chunk),
-                )
-                    .into_par_iter()
-                    .enumerate()
-                    .for_each(|(k, (xs, copies, kin, frames, rates, copy_rates))| {
-                        body(k, xs, copies, kin, frames, rates, copy_rates)
-                    })
-            }),
-            None => body(0, &x.aircraft, &x.copies, kinematics, frames, &mut rate.aircraft, &mut rate.copies),
-        }
+        self.rates_of(range, noise, angles);
     }
 }
 
