@@ -166,6 +166,27 @@ fn without_a_lost_uav_the_loss_time_changes_nothing() {
     assert!(a.status().iter().all(|s| s.alive && s.linked));
 }
 
+/// `next_event_time` is the earliest pending event *strictly after* the current time: the
+/// integrator's next stop must lie ahead of it. In a run every event due at the current time has
+/// already fired (at construction, in `lose_now` and at each step's end), so the integrator never
+/// shows it one at the current time; here the formation is set up with one on purpose, a loss and
+/// then a detection exactly at the current time, which must not be returned, while a later one
+/// must. (A `>=` in the filter returns the current time, a step of zero length.)
+#[test]
+fn the_next_event_lies_strictly_after_the_current_time() {
+    let mut f = start(FormationParams { lost_uav: 2, loss_time: 100.0, detection_delay: 5.0, ..kinematic(4) });
+    advance_to(&mut f, 50.0, 0.5, &[]);
+    assert_eq!(f.next_event_time(), Some(100.0));
+    f.params.loss_time = f.time;
+    assert_eq!(f.next_event_time(), None, "a pending loss at the current time is not ahead");
+    f.params.loss_time = 100.0;
+    f.scheduled_loss_done = true;
+    f.status[1] = UavStatus { alive: false, lost_at: Some(f.time - 5.0), linked: true };
+    assert_eq!(f.next_event_time(), None, "a pending detection at the current time is not ahead");
+    f.status[1].lost_at = Some(f.time - 2.0);
+    assert_eq!(f.next_event_time(), Some(53.0));
+}
+
 // ---------------------------------------------------------------------------------------------
 // Model time and elapsed time
 
