@@ -132,3 +132,45 @@ fn a_phase_error_across_pi_is_a_state_event() {
     // The indicator of the error from the predecessor (UAV 1 has none in the chain) never fires.
     assert_eq!(f.exchange_indicator(0, 1), PI);
 }
+
+/// Between events the branch follows the importer's accepted points, for both errors of an agent
+/// with two neighbours (UAV 2 of the chain), and the interaction and speed command follow the
+/// continued errors. The copies are set so that the errors walk, an accepted point at a time, from
+/// 0 through +-1.5 to 3.0 and -3.0 (principal: each point within pi of the last), then to
+/// pi + 0.5 and -(pi + 0.5): within pi of the accepted +-3.0, so both continue past +-pi, where
+/// the wrapped errors would be -(pi - 0.5) and pi - 0.5, and the interaction en - ep would change
+/// sign. Had the point at +-3.0 not been accepted, the branch would still be that of +-1.5, and
+/// the wrapped errors are the nearer ones to it.
+///
+/// Tolerance: each error is wrap(p - (p - E)) with p and the copy below 2 pi + |E| < 11; two
+/// roundings of at most half an ulp of 16 (1.8e-15) each, so 1e-14.
+#[test]
+fn both_errors_continue_on_the_accepted_branch_and_the_speed_command_follows() {
+    use super::phase::speed_command;
+    use std::f64::consts::PI;
+    let (mut f, env) = formation();
+    f.evaluate_at(0.0, env);
+    let u = f.outputs().uavs[1];
+    let (pn, pp) = (u.error_next + u.desired_next, u.error_prev + u.desired_prev);
+    let set_errors = |f: &mut Formation<KinematicAircraft>, en: f64, ep: f64| {
+        f.set_exchange_state(1, 5, pn - en);
+        f.set_exchange_state(1, 6, pp - ep);
+        f.evaluate_at(0.0, env);
+        f.outputs().uavs[1]
+    };
+    for e in [0.0, 1.5, 3.0] {
+        let u = set_errors(&mut f, e, -e);
+        assert!((u.error_next - e).abs() < 1e-14 && (u.error_prev + e).abs() < 1e-14, "{e}: {u:?}");
+        f.exchange_accept();
+    }
+    let e = PI + 0.5;
+    let u = set_errors(&mut f, e, -e);
+    assert!((u.error_next - e).abs() < 1e-14, "en continued past pi: {}", u.error_next);
+    assert!((u.error_prev + e).abs() < 1e-14, "ep continued past -pi: {}", u.error_prev);
+    assert_eq!(u.interaction, u.error_next - u.error_prev);
+    assert_eq!(u.speed_cmd, speed_command(f.params(), u.interaction));
+    let wrapped = speed_command(f.params(), (u.error_next - 2.0 * PI) - (u.error_prev + 2.0 * PI));
+    assert!((u.speed_cmd - wrapped).abs() > 1.0, "the branches' speed commands differ: {} {wrapped}", u.speed_cmd);
+    // Both indicators pi - |e| are negative: the importer's root finder sees both switches.
+    assert!(f.exchange_indicator(1, 0) < 0.0 && f.exchange_indicator(1, 1) < 0.0);
+}

@@ -43,15 +43,9 @@ pub fn rk4_step_at<S: StateVector>(t: f64, x: &S, h: f64, mut f: impl FnMut(f64,
 pub trait StateBuffer {
     /// `self = x + h * rate`, reusing `self`'s storage.
     fn set_scaled(&mut self, x: &Self, h: f64, rate: &Self);
-    /// `self = self + h * rate`.
-    fn add_scaled_assign(&mut self, h: f64, rate: &Self);
-    /// `self = (((self + h1 k1) + h2 k2) + h3 k3) + h4 k4`, element by element: the four
-    /// `add_scaled_assign`s in one pass over the state, the same operations in the same order.
-    fn add_scaled4_assign(&mut self, terms: [(f64, &Self); 4]) {
-        for (h, k) in terms {
-            self.add_scaled_assign(h, k);
-        }
-    }
+    /// `self = (((self + h1 k1) + h2 k2) + h3 k3) + h4 k4`, element by element: the step's end
+    /// in one pass over the state, the operations of `rk4_step_at`'s last line in its order.
+    fn add_scaled4_assign(&mut self, terms: [(f64, &Self); 4]);
 }
 
 impl<T: StateVector> StateBuffer for Vec<T> {
@@ -62,12 +56,6 @@ impl<T: StateVector> StateBuffer for Vec<T> {
         }
         for ((s, x), r) in self.iter_mut().zip(x).zip(rate) {
             *s = x.add_scaled(h, r);
-        }
-    }
-    fn add_scaled_assign(&mut self, h: f64, rate: &Self) {
-        debug_assert_eq!(self.len(), rate.len());
-        for (x, r) in self.iter_mut().zip(rate) {
-            *x = x.add_scaled(h, r);
         }
     }
     fn add_scaled4_assign(&mut self, [(h1, k1), (h2, k2), (h3, k3), (h4, k4)]: [(f64, &Self); 4]) {

@@ -19,10 +19,6 @@ impl<S: crate::model::integrator::StateVector> StateBuffer for FormationState<S>
         self.aircraft.set_scaled(&x.aircraft, h, &rate.aircraft);
         self.copies.set_scaled(&x.copies, h, &rate.copies);
     }
-    fn add_scaled_assign(&mut self, h: f64, rate: &Self) {
-        self.aircraft.add_scaled_assign(h, &rate.aircraft);
-        self.copies.add_scaled_assign(h, &rate.copies);
-    }
     fn add_scaled4_assign(&mut self, t: [(f64, &Self); 4]) {
         self.aircraft.add_scaled4_assign(t.map(|(h, k)| (h, &k.aircraft)));
         self.copies.add_scaled4_assign(t.map(|(h, k)| (h, &k.copies)));
