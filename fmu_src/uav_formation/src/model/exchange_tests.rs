@@ -140,7 +140,8 @@ fn a_phase_error_across_pi_is_a_state_event() {
 /// pi + 0.5 and -(pi + 0.5): within pi of the accepted +-3.0, so both continue past +-pi, where
 /// the wrapped errors would be -(pi - 0.5) and pi - 0.5, and the interaction en - ep would change
 /// sign. Had the point at +-3.0 not been accepted, the branch would still be that of +-1.5, and
-/// the wrapped errors are the nearer ones to it.
+/// the wrapped errors are the nearer ones to it. Last, from the same accepted point, only ep
+/// goes past -pi.
 ///
 /// Tolerance: each error is wrap(p - (p - E)) with p and the copy below 2 pi + |E| < 11; two
 /// roundings of at most half an ulp of 16 (1.8e-15) each, so 1e-14.
@@ -173,4 +174,9 @@ fn both_errors_continue_on_the_accepted_branch_and_the_speed_command_follows() {
     assert!((u.speed_cmd - wrapped).abs() > 1.0, "the branches' speed commands differ: {} {wrapped}", u.speed_cmd);
     // Both indicators pi - |e| are negative: the importer's root finder sees both switches.
     assert!(f.exchange_indicator(1, 0) < 0.0 && f.exchange_indicator(1, 1) < 0.0);
+    // From the same accepted point, only ep past -pi (en stays at 3.0, on the principal branch).
+    let u = set_errors(&mut f, 3.0, -e);
+    assert!((u.error_next - 3.0).abs() < 1e-14 && (u.error_prev + e).abs() < 1e-14, "{u:?}");
+    assert_eq!(u.interaction, u.error_next - u.error_prev);
+    assert_eq!(u.speed_cmd, speed_command(f.params(), u.interaction));
 }
