@@ -349,5 +349,8 @@ mod tests {
         // The lowest exponent bit: 1 (2^0, biased 1023), 2 and 3 (biased 1024), 4 (1025).
         assert_eq!(F64x4([1.0, 2.0, 3.0, 4.0]).bit(52), crate::mask!(|k| [true, false, false, true][k]));
         assert!(!F64x4::any(crate::mask!(|k| k > 3)) && F64x4::any(crate::mask!(|k| k == 2)));
+        // One lane: `any` is the mask itself. (Its callers only skip a slow path with it, whose
+        // selection gives the fast path's bits where no lane needs it, so no result shows it.)
+        assert!(!<f64 as Real>::any(false) && <f64 as Real>::any(true));
     }
 }
