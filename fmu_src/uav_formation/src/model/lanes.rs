@@ -134,8 +134,8 @@ impl Real for f64 {
 #[repr(C, align(32))]
 pub struct F64x4(pub [f64; LANES]);
 
-/// A mask of four lanes: all ones (set) or all zeros.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// A mask of four lanes: all ones (set) or all zeros (`Default`: none set).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[repr(C, align(32))]
 pub struct M64x4(pub [u64; LANES]);
 
@@ -349,6 +349,11 @@ mod tests {
         // The lowest exponent bit: 1 (2^0, biased 1023), 2 and 3 (biased 1024), 4 (1025).
         assert_eq!(F64x4([1.0, 2.0, 3.0, 4.0]).bit(52), crate::mask!(|k| [true, false, false, true][k]));
         assert!(!F64x4::any(crate::mask!(|k| k > 3)) && F64x4::any(crate::mask!(|k| k == 2)));
+        // Any number of set lanes, in any places (set lanes are all ones: two of them cancel in
+        // an exclusive or).
+        for set in 1..16_usize {
+            assert!(F64x4::any(crate::mask!(|k| set >> k & 1 == 1)), "lanes {set:04b}");
+        }
         // One lane: `any` is the mask itself. (Its callers only skip a slow path with it, whose
         // selection gives the fast path's bits where no lane needs it, so no result shows it.)
         assert!(!<f64 as Real>::any(false) && <f64 as Real>::any(true));

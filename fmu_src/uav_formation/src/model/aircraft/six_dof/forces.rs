@@ -72,7 +72,8 @@ pub fn lift_coefficient(a: &Airframe, alpha: f64) -> f64 {
 fn lift_coefficient_with(a: &Airframe, k: &AeroConstants, alpha: f64, (sin, cos): (f64, f64)) -> f64 {
     let sigma = blending_with(a, k, alpha);
     let linear = a.c_l_0 + a.c_l_alpha * alpha;
-    let flat_plate = 2.0 * alpha.signum() * (sin * sin) * cos;
+    // 2 sign(alpha): copysign is exact, as 2 signum(alpha) is (both +-2; NaN alpha makes sin NaN).
+    let flat_plate = 2.0_f64.copysign(alpha) * (sin * sin) * cos;
     (1.0 - sigma) * linear + sigma * flat_plate
 }
 
