@@ -253,6 +253,13 @@ mod tests {
         close("unsaturated", rate(&state(12.0, 0.3), &command(0.4, 100.0, 0.12)), 0.1 + 0.12);
         // The error is wrapped: a command 2 pi away is no error at all.
         close("wrapped", rate(&state(12.0, 0.3), &command(0.3 + 2.0 * PI, 100.0, 0.0)), 0.0);
+        // Another bank limit, 30 degrees: g tan(30 deg) / V (at 45 degrees tan = 1, where
+        // g tan and g / tan agree).
+        let max_roll = 30f64.to_radians();
+        let ac = KinematicAircraft { max_roll, tan_max_roll: max_roll.tan(), ..KinematicAircraft::default() };
+        let x = state(12.0, 0.3);
+        let turn = ac.derivative(&x, &command(0.3 + FRAC_PI_2, 100.0, 0.0), &calm, &GustNoise::ZERO).chi;
+        close("30 degree limit", turn, GRAVITY * max_roll.tan() / 12.0);
     }
 
     /// The climb rate is b_h (h_c - h), clamped to +-2.5 m/s; a downward wind w_d subtracts from
