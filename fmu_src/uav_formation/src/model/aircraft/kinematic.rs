@@ -51,8 +51,8 @@ impl Default for KinematicAircraft {
     }
 }
 
-/// The kinematic model's state (of one aircraft, or one per lane in the RK4 stages).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+/// The kinematic model's state (of one aircraft, or one per lane in the RK4 stages; `Default`: zeros).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct KinematicState<T = f64> {
     pub north: T,
     pub east: T,
