@@ -143,8 +143,10 @@ fn a_phase_error_across_pi_is_a_state_event() {
 /// the wrapped errors are the nearer ones to it. Last, from the same accepted point, only ep
 /// goes past -pi.
 ///
-/// Tolerance: each error is wrap(p - (p - E)) with p and the copy below 2 pi + |E| < 11; two
-/// roundings of at most half an ulp of 16 (1.8e-15) each, so 1e-14.
+/// Tolerance: each error is wrap(p - (p - E)), with p the sum of the first evaluation's error and
+/// copy; every number on the way is below 2 pi + |E| < 11, so each of the four roundings (p's
+/// sum, the copy's difference, the error's difference and the branch's whole turn) is at most half
+/// an ulp of 16, 1.8e-15: 1e-14 holds five.
 #[test]
 fn both_errors_continue_on_the_accepted_branch_and_the_speed_command_follows() {
     use super::phase::speed_command;
