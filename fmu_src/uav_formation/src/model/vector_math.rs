@@ -76,7 +76,9 @@ fn atan_nonnegative<T: Real>(t: T) -> T {
     let z = a / b;
     let zz = z * z;
     let re = polynomial_4(zz, P) / polynomial_5n(zz, Q) * (z * zz) + z;
-    re + (base + fac)
+    // Cephes adds the correction to the small part first: base + fac would round back to base
+    // (fac is below half an ulp of pi/4 and pi/2) and lose it.
+    (re + fac) + base
 }
 
 /// atan(x).
@@ -223,6 +225,10 @@ mod tests {
             (atan2(0.0, -1.0) - PI).abs() <= f64::EPSILON * PI && (atan2(-0.0, -1.0) + PI).abs() <= 4.0 * f64::EPSILON
         );
         assert!(atan2(1e-300, 1.0) > 0.0 && atan2(-1e-300, 1.0) < 0.0);
+        // NaN in either argument is NaN, as libm's (not the 0 that only both zeros give).
+        for (y, x) in [(f64::NAN, 0.0), (0.0, f64::NAN), (f64::NAN, 1.0), (1.0, f64::NAN)] {
+            assert!(atan2(y, x).is_nan(), "atan2({y}, {x}) = {}", atan2(y, x));
+        }
     }
 
     /// atan within 2 ulps of libm from 1e-8 to 1e8 in magnitude, both signs; atan(0) = 0.
