@@ -16,7 +16,7 @@
 // Cephes' coefficients as published (more digits than a double holds; each rounds to its double).
 #![allow(clippy::excessive_precision)]
 
-use super::lanes::{F64x4, LANES, Real};
+use super::lanes::Real;
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
 /// Horner-like evaluation c0 + c1 x + ... + c4 x^4 in VCL's order (`polynomial_4`).
@@ -162,31 +162,32 @@ fn sin_cos_libm<T: Real>(x: T) -> (T, T) {
     (x.map(f64::sin), x.map(f64::cos))
 }
 
-/// atan2(y[i], x[i]) for every i into `out`.
-pub fn atan2_into(y: &[f64], x: &[f64], out: &mut Vec<f64>) {
-    debug_assert_eq!(y.len(), x.len());
-    out.clear();
-    for (a, b) in y.chunks(LANES).zip(x.chunks(LANES)) {
-        let v = atan2(F64x4::load(a, 0.0), F64x4::load(b, 1.0));
-        out.extend_from_slice(&v.0[..a.len()]);
-    }
-}
-
-/// sin(x[i]) and cos(x[i]) for every i into `sin` and `cos`.
-pub fn sin_cos_into(x: &[f64], sin: &mut Vec<f64>, cos: &mut Vec<f64>) {
-    sin.clear();
-    cos.clear();
-    for c in x.chunks(LANES) {
-        let (s, co) = sin_cos(F64x4::load(c, 0.0));
-        sin.extend_from_slice(&s.0[..c.len()]);
-        cos.extend_from_slice(&co.0[..c.len()]);
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::lanes::{F64x4, LANES};
     use std::f64::consts::{FRAC_PI_2, PI};
+
+    /// atan2(y[i], x[i]) for every i into `out`, four lanes at a time (the last block padded).
+    fn atan2_into(y: &[f64], x: &[f64], out: &mut Vec<f64>) {
+        debug_assert_eq!(y.len(), x.len());
+        out.clear();
+        for (a, b) in y.chunks(LANES).zip(x.chunks(LANES)) {
+            let v = atan2(F64x4::load(a, 0.0), F64x4::load(b, 1.0));
+            out.extend_from_slice(&v.0[..a.len()]);
+        }
+    }
+
+    /// sin(x[i]) and cos(x[i]) for every i into `sin` and `cos`.
+    fn sin_cos_into(x: &[f64], sin: &mut Vec<f64>, cos: &mut Vec<f64>) {
+        sin.clear();
+        cos.clear();
+        for c in x.chunks(LANES) {
+            let (s, co) = sin_cos(F64x4::load(c, 0.0));
+            sin.extend_from_slice(&s.0[..c.len()]);
+            cos.extend_from_slice(&co.0[..c.len()]);
+        }
+    }
 
     /// Distance in ulps between two finite doubles of the same sign region.
     fn ulps(a: f64, b: f64) -> f64 {
@@ -213,6 +214,7 @@ mod tests {
         let (ys, xs) = (points(20_000, 1e4), points(20_000, 1e4).into_iter().rev().collect::<Vec<_>>());
         let mut out = Vec::new();
         atan2_into(&ys, &xs, &mut out);
+        assert_eq!(out.len(), ys.len(), "every point is checked");
         for ((&y, &x), &got) in ys.iter().zip(&xs).zip(&out) {
             let want = y.atan2(x);
             assert!(ulps(got, want) <= 2.0, "atan2({y}, {x}) = {got}, libm {want}");
@@ -251,6 +253,7 @@ mod tests {
         let xs = points(20_000, 1e3);
         let (mut s, mut c) = (Vec::new(), Vec::new());
         sin_cos_into(&xs, &mut s, &mut c);
+        assert_eq!((s.len(), c.len()), (xs.len(), xs.len()), "every point is checked");
         for ((&x, &s), &c) in xs.iter().zip(&s).zip(&c) {
             for (got, want) in [(s, x.sin()), (c, x.cos())] {
                 let err = (got - want).abs();
