@@ -263,4 +263,22 @@ mod tests {
         }
         assert_eq!(sin_cos(0.0), (0.0, 1.0));
     }
+
+    /// Beyond 2^50, where the reduction by pi/2 in three parts no longer holds, and for NaN, the
+    /// lanes take libm's sine and cosine: its bits, lane by lane, next to in-range lanes.
+    #[test]
+    fn huge_and_nan_arguments_are_libms() {
+        let x = F64x4([1e20, -3.0e15, f64::NAN, 0.5]);
+        let (s, c) = sin_cos(x);
+        for k in 0..2 {
+            assert_eq!(
+                (s.0[k].to_bits(), c.0[k].to_bits()),
+                (x.0[k].sin().to_bits(), x.0[k].cos().to_bits()),
+                "{}",
+                x.0[k]
+            );
+        }
+        assert!(s.0[2].is_nan() && c.0[2].is_nan());
+        assert_eq!((s.0[3], c.0[3]), sin_cos(0.5), "the in-range lane keeps its own");
+    }
 }
