@@ -8,7 +8,7 @@ use super::guidance::{OrbitCommand, orbit_commands};
 use super::integrator::StateVector;
 use super::outputs::{FormationOutputs, UavOutputs};
 use super::params::{AdaptationMode, FormationParams, Topology};
-use super::phase::{Coordination, DesiredCopies, OrbitPosition, coordinate};
+use super::phase::{Coordination, DesiredCopies, OrbitBlocks, OrbitPosition, coordinate};
 use super::topology::{Neighbours, neighbours};
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
@@ -354,9 +354,9 @@ impl<A: Aircraft> Formation<A> {
         }
     }
 
-    fn coordination(&self, i: usize, angles: &[OrbitPosition], copies: &DesiredCopies) -> Coordination {
+    fn coordination(&self, i: usize, angles: OrbitBlocks<'_>, copies: &DesiredCopies) -> Coordination {
         let nb = self.neighbours[i];
-        let phi = |j: usize| angles[j].phi;
+        let phi = |j: usize| angles.phi(j);
         let c = coordinate(&self.params, phi(i), nb.succ.map(phi), nb.pred.map(phi), copies);
         match self.branches.as_ref().and_then(|b| b.get(i)) {
             None => c,
@@ -391,7 +391,7 @@ impl<A: Aircraft> Formation<A> {
         let mut unorbitable = std::mem::take(&mut geometry.unorbitable);
         unorbitable.clear();
         unorbitable.resize(n, false);
-        let angles = &geometry.angles;
+        let angles = OrbitBlocks(&geometry.angles);
         let fill = |i: usize, slot: &mut UavOutputs, flag: &mut bool| {
             if !self.status[i].alive {
                 slot.alive = false; // the outputs stay frozen at the loss
@@ -401,12 +401,13 @@ impl<A: Aircraft> Formation<A> {
             let d = self.state.copies[i];
             let c = self.coordination(i, angles, &d);
             let kin = self.aircraft.kinematics(&self.state.aircraft[i], &wind);
-            let OrbitCommand { commands: cmd, unorbitable } = self.commands(&kin, &angles[i], &c);
+            let orbit = angles.get(i);
+            let OrbitCommand { commands: cmd, unorbitable } = self.commands(&kin, &orbit, &c);
             *flag = unorbitable;
             *slot = UavOutputs {
                 aircraft: self.aircraft.report(&self.state.aircraft[i], &cmd, &wind),
-                phase: angles[i].phi,
-                radius: angles[i].distance,
+                phase: orbit.phi,
+                radius: orbit.distance,
                 speed_cmd: c.speed_cmd,
                 interaction: c.interaction,
                 shift_next: c.shift_next.unwrap_or(0.0),

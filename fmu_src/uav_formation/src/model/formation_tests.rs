@@ -13,6 +13,7 @@ use super::*;
 use crate::model::aircraft::kinematic::{KinematicAircraft, KinematicState};
 use crate::model::aircraft::{AircraftReport, Commands, Kinematics, Wind};
 use crate::model::guidance::Steering;
+use crate::model::lanes::{F64x4, LANES};
 use crate::model::params::{InitialCondition, UavModelKind};
 use std::cell::Cell;
 
@@ -499,9 +500,21 @@ fn the_stage_in_lanes_is_the_scalar_derivative_bit_for_bit() {
                 orbit_position(k.north, k.east, target)
             })
             .collect();
+        // The same positions in the stage's blocks (for the neighbours' angles).
+        let blocks: Vec<OrbitPosition<F64x4>> = angles
+            .chunks(LANES)
+            .map(|b| {
+                let lanes = |f: fn(&OrbitPosition) -> f64| F64x4::load(&b.iter().map(f).collect::<Vec<_>>(), 0.0);
+                OrbitPosition {
+                    phi: lanes(|o| o.phi),
+                    distance: lanes(|o| o.distance),
+                    radial: (lanes(|o| o.radial.0), lanes(|o| o.radial.1)),
+                }
+            })
+            .collect();
         for (i, s) in x.aircraft.iter().enumerate() {
             let (want, want_copies) = if f.status[i].alive {
-                let c = f.coordination(i, &angles, &x.copies[i]);
+                let c = f.coordination(i, OrbitBlocks(&blocks), &x.copies[i]);
                 let cmd = f.commands(&f.aircraft.stage_kinematics(s, &env.wind).0, &angles[i], &c).commands;
                 let adapt = |e: Option<f64>| match f.adaptation_on() {
                     true => e.map_or(0.0, |e| adaptation_rate(&f.params, e)),
@@ -568,7 +581,7 @@ fn the_avx2_stage_gives_the_baseline_bits() {
         f.derivative_into(f.time, x, &[], &mut geometry, &mut rate);
         let n = x.aircraft.len();
         let target = f.environment.target_at(f.time - f.step_start);
-        let (mut kin, mut angles) = (vec![Kinematics::default(); n], vec![OrbitPosition::default(); n]);
+        let (mut kin, mut angles) = (vec![Kinematics::default(); n], vec![OrbitPosition::default(); n.div_ceil(LANES)]);
         let mut frames = vec![A::Frame::default(); n];
         let positions = stage::Positions { xs: &x.aircraft, kin: &mut kin, frames: &mut frames, angles: &mut angles };
         f.positions_in(positions, target);
@@ -584,7 +597,7 @@ fn the_avx2_stage_gives_the_baseline_bits() {
             rates: &mut rates,
             copy_rates: &mut copy_rates,
         };
-        f.rates_in(range, &[], &angles);
+        f.rates_in(range, &[], OrbitBlocks(&angles));
         assert_eq!(format!("{:?}", rates), format!("{:?}", rate.aircraft), "the aircraft rates");
         assert_eq!(format!("{:?}", copy_rates), format!("{:?}", rate.copies), "the copies' rates");
     }

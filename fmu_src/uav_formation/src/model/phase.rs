@@ -1,7 +1,7 @@
 //! The phase layer: what the paper controls (model.md section 1).
 
 use super::angles::{wrap, wrap2pi};
-use super::lanes::Real;
+use super::lanes::{F64x4, LANES, Real};
 use super::params::FormationParams;
 use super::vector_math;
 use serde::{Deserialize, Serialize};
@@ -33,6 +33,37 @@ pub struct OrbitPosition<T = f64> {
     /// The unit vector from the target to the aircraft, (cos phi, sin phi) from the components
     /// ((n - c_n, e - c_e) / d; (1, 0) at the target, where phi = atan2(0, 0) = 0).
     pub radial: (T, T),
+}
+
+impl OrbitPosition<F64x4> {
+    /// Lane `k`: the position of one UAV of a block.
+    #[inline(always)]
+    pub fn lane(&self, k: usize) -> OrbitPosition {
+        OrbitPosition {
+            phi: self.phi.lane(k),
+            distance: self.distance.lane(k),
+            radial: (self.radial.0.lane(k), self.radial.1.lane(k)),
+        }
+    }
+}
+
+/// The orbit positions of a whole formation, block by block: UAV i is lane `i % LANES` of block
+/// `i / LANES` (the stage writes and reads whole blocks; neighbours and the outputs read lanes).
+#[derive(Clone, Copy, Debug)]
+pub struct OrbitBlocks<'a>(pub &'a [OrbitPosition<F64x4>]);
+
+impl OrbitBlocks<'_> {
+    /// UAV i's orbit angle.
+    #[inline(always)]
+    pub fn phi(self, i: usize) -> f64 {
+        self.0[i / LANES].phi.lane(i % LANES)
+    }
+
+    /// UAV i's orbit position.
+    #[inline(always)]
+    pub fn get(self, i: usize) -> OrbitPosition {
+        self.0[i / LANES].lane(i % LANES)
+    }
 }
 
 /// [`orbit_angle`] with the radial unit vector.

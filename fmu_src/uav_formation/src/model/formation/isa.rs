@@ -14,7 +14,7 @@
 use super::Formation;
 use super::stage::{Positions, Range};
 use crate::model::aircraft::{Aircraft, GustNoise};
-use crate::model::phase::OrbitPosition;
+use crate::model::phase::OrbitBlocks;
 
 impl<A: Aircraft> Formation<A> {
     /// `positions_in` in the widest version this CPU runs.
@@ -28,7 +28,7 @@ impl<A: Aircraft> Formation<A> {
     }
 
     /// `rates_in` in the widest version this CPU runs.
-    pub(super) fn rates_of(&self, range: Range<'_, A::State, A::Frame>, noise: &[GustNoise], angles: &[OrbitPosition]) {
+    pub(super) fn rates_of(&self, range: Range<'_, A::State, A::Frame>, noise: &[GustNoise], angles: OrbitBlocks<'_>) {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: `rates_avx2` needs AVX2, which the CPU has (checked just above).
@@ -50,7 +50,7 @@ fn rates_avx2<A: Aircraft>(
     f: &Formation<A>,
     range: Range<'_, A::State, A::Frame>,
     noise: &[GustNoise],
-    angles: &[OrbitPosition],
+    angles: OrbitBlocks<'_>,
 ) {
     f.rates_in(range, noise, angles)
 }

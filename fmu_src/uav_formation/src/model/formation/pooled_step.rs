@@ -23,7 +23,8 @@ use super::{Formation, FormationState};
 use crate::model::aircraft::Aircraft;
 use crate::model::formation::stage::{Positions, Range};
 use crate::model::integrator::{Rk4Buffers, StateVector};
-use crate::model::phase::DesiredCopies;
+use crate::model::lanes::LANES;
+use crate::model::phase::{DesiredCopies, OrbitBlocks};
 use rayon::ThreadPool;
 use rayon::prelude::*;
 
@@ -96,7 +97,7 @@ impl<A: Aircraft> Formation<A> {
                 (
                     next.kinematics.par_chunks_mut(chunk),
                     next.frames.par_chunks_mut(chunk),
-                    next.angles.par_chunks_mut(chunk),
+                    next.angles.par_chunks_mut(chunk / LANES),
                 ),
             );
             pool.install(|| {
@@ -112,7 +113,7 @@ impl<A: Aircraft> Formation<A> {
                         rates: &mut *rates,
                         copy_rates: &mut *copy_rates,
                     };
-                    self.rates_of(range, noise, &geo.angles);
+                    self.rates_of(range, noise, OrbitBlocks(&geo.angles));
                     set_scaled(out_a, x_a, c, rates);
                     set_scaled(out_c, x_c, c, copy_rates);
                     self.positions_of(Positions { xs: out_a, kin: nk, frames: nf, angles: na }, target);
@@ -160,7 +161,7 @@ impl<A: Aircraft> Formation<A> {
                 let ((xs, copies), (kin, frames), (rates, copy_rates), (x_a, x_c), (a1, a2, a3), (c1, c2, c3)) = r;
                 let range =
                     Range { lo: j * chunk, xs, copies, kin, frames, rates: &mut *rates, copy_rates: &mut *copy_rates };
-                self.rates_of(range, noise, &geo.angles);
+                self.rates_of(range, noise, OrbitBlocks(&geo.angles));
                 accumulate(x_a, [(h1, a1), (h2, a2), (h3, a3), (h4, rates)]);
                 accumulate(x_c, [(h1, c1), (h2, c2), (h3, c3), (h4, copy_rates)]);
             })

@@ -13,8 +13,8 @@ use crate::model::guidance::{Flight, orbit_commands_in};
 use crate::model::integrator::rk4_step_in_place;
 use crate::model::lanes::{F64x4, LANES, Real};
 use crate::model::phase::{
-    Coordination, CoordinationLanes, DesiredCopies, Neighbour, OrbitPosition, adaptation_rate, coordinate_lanes,
-    orbit_position_of,
+    Coordination, CoordinationLanes, DesiredCopies, Neighbour, OrbitBlocks, OrbitPosition, adaptation_rate,
+    coordinate_lanes, orbit_position_of,
 };
 use crate::model::topology::Neighbours;
 use crate::{each_lane, gather, mask};
@@ -29,7 +29,8 @@ pub(super) struct Positions<'a, S, F> {
     pub(super) xs: &'a [S],
     pub(super) kin: &'a mut [Kinematics],
     pub(super) frames: &'a mut [F],
-    pub(super) angles: &'a mut [OrbitPosition],
+    /// The range's blocks of orbit positions (`OrbitBlocks`).
+    pub(super) angles: &'a mut [OrbitPosition<F64x4>],
 }
 
 /// One range of UAVs of a stage's second half: UAVs `lo..lo + xs.len()`, their states, copies,
@@ -49,7 +50,7 @@ impl<A: Aircraft> Formation<A> {
     /// `MIN_CHUNK` UAVs (so one range for up to `MIN_CHUNK`), a multiple of the lane width.
     pub(super) fn chunk(&self, n: usize) -> usize {
         match &self.pool.get() {
-            Some(pool) => n.div_ceil(4 * pool.current_num_threads()).max(MIN_CHUNK).next_multiple_of(4),
+            Some(pool) => n.div_ceil(4 * pool.current_num_threads()).max(MIN_CHUNK).next_multiple_of(LANES),
             None => n.max(1),
         }
     }
@@ -60,23 +61,15 @@ impl<A: Aircraft> Formation<A> {
     pub(super) fn positions_in(&self, range: Positions<'_, A::State, A::Frame>, target: (f64, f64)) {
         let wind = &self.environment.wind;
         let Positions { xs, kin, frames, angles } = range;
-        let blocks =
-            xs.chunks(LANES).zip(kin.chunks_mut(LANES)).zip(frames.chunks_mut(LANES)).zip(angles.chunks_mut(LANES));
-        for (((xs, kin), frames), angles) in blocks {
+        let blocks = xs.chunks(LANES).zip(kin.chunks_mut(LANES)).zip(frames.chunks_mut(LANES)).zip(angles.iter_mut());
+        for (((xs, kin), frames), block) in blocks {
             for ((x, k), f) in xs.iter().zip(kin.iter_mut()).zip(frames.iter_mut()) {
                 (*k, *f) = self.aircraft.stage_kinematics(x, wind);
             }
             let n = xs.len();
             let dn = gather!(n, 1.0, |k| kin[k].north - target.0);
             let de = gather!(n, 0.0, |k| kin[k].east - target.1);
-            let o = orbit_position_of((dn, de));
-            for (k, a) in angles.iter_mut().enumerate() {
-                *a = OrbitPosition {
-                    phi: o.phi.lane(k),
-                    distance: o.distance.lane(k),
-                    radial: (o.radial.0.lane(k), o.radial.1.lane(k)),
-                };
-            }
+            *block = orbit_position_of((dn, de));
         }
     }
 
@@ -94,7 +87,7 @@ impl<A: Aircraft> Formation<A> {
                     x.aircraft.par_chunks(chunk),
                     kinematics.par_chunks_mut(chunk),
                     frames.par_chunks_mut(chunk),
-                    angles.par_chunks_mut(chunk),
+                    angles.par_chunks_mut(chunk.div_ceil(LANES)),
                 );
                 ranges.into_par_iter().for_each(|(xs, kin, frames, angles)| {
                     self.positions_of(Positions { xs, kin, frames, angles }, target)
@@ -111,7 +104,7 @@ impl<A: Aircraft> Formation<A> {
         &self,
         lo: usize,
         n: usize,
-        angles: &[OrbitPosition],
+        angles: OrbitBlocks<'_>,
         copies: &[DesiredCopies],
     ) -> CoordinationLanes<F64x4> {
         if self.branches.is_some() {
@@ -127,17 +120,17 @@ impl<A: Aircraft> Formation<A> {
                 speed_cmd: gather!(n, self.params.v0, |k| c[k].speed_cmd),
             };
         }
-        let (own, neighbours, copies) = (&angles[lo..lo + n], &self.neighbours[lo..lo + n], &copies[..n]);
+        let (neighbours, copies) = (&self.neighbours[lo..lo + n], &copies[..n]);
         let nb: [Neighbours; LANES] = each_lane!(|k| if k < n { neighbours[k] } else { Neighbours::default() });
         let succ = Neighbour {
-            phi: gather!(n, 0.0, |k| nb[k].succ.map_or(0.0, |j| angles[j].phi)),
+            phi: gather!(n, 0.0, |k| nb[k].succ.map_or(0.0, |j| angles.phi(j))),
             present: mask!(|k| nb[k].succ.is_some()),
         };
         let pred = Neighbour {
-            phi: gather!(n, 0.0, |k| nb[k].pred.map_or(0.0, |j| angles[j].phi)),
+            phi: gather!(n, 0.0, |k| nb[k].pred.map_or(0.0, |j| angles.phi(j))),
             present: mask!(|k| nb[k].pred.is_some()),
         };
-        let phi = gather!(n, 0.0, |k| own[k].phi);
+        let phi = angles.0[lo / LANES].phi;
         let copies_lanes = (gather!(n, 0.0, |k| copies[k].next), gather!(n, 0.0, |k| copies[k].prev));
         coordinate_lanes(&self.params, phi, succ, pred, copies_lanes)
     }
@@ -146,7 +139,7 @@ impl<A: Aircraft> Formation<A> {
     /// coordination, guidance and the aircraft's rates in lanes (`Aircraft::derivatives_block`);
     /// lost UAVs and their copies frozen. Inlined into both versions of `isa.rs`.
     #[inline(always)]
-    pub(super) fn rates_in(&self, range: Range<'_, A::State, A::Frame>, noise: &[GustNoise], angles: &[OrbitPosition]) {
+    pub(super) fn rates_in(&self, range: Range<'_, A::State, A::Frame>, noise: &[GustNoise], angles: OrbitBlocks<'_>) {
         let Range { lo, xs, copies, kin, frames, rates, copy_rates } = range;
         let adapt = self.adaptation_on();
         let env = &self.environment;
@@ -156,12 +149,8 @@ impl<A: Aircraft> Formation<A> {
             let (i0, n) = (lo + b * LANES, xs.len());
             let c = self.coordination_lanes(i0, n, angles, copies);
             // The block's slices (of length n), so that the lanes k < n are read without bounds checks.
-            let (own, kin) = (&angles[i0..i0 + n], &kin[b * LANES..b * LANES + n]);
-            let orbit = OrbitPosition {
-                phi: gather!(n, 0.0, |k| own[k].phi),
-                distance: gather!(n, self.params.rho, |k| own[k].distance),
-                radial: (gather!(n, 1.0, |k| own[k].radial.0), gather!(n, 0.0, |k| own[k].radial.1)),
-            };
+            let kin = &kin[b * LANES..b * LANES + n];
+            let orbit = angles.0[i0 / LANES];
             let flight = Flight {
                 horizontal_airspeed: gather!(n, self.params.v0, |k| kin[k].horizontal_airspeed),
                 course: gather!(n, 0.0, |k| kin[k].course),
@@ -221,7 +210,7 @@ impl<A: Aircraft> Formation<A> {
             rates: &mut rate.aircraft,
             copy_rates: &mut rate.copies,
         };
-        self.rates_of(range, noise, angles);
+        self.rates_of(range, noise, OrbitBlocks(angles));
     }
 }
 

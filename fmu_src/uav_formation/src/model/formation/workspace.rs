@@ -6,6 +6,7 @@
 use super::FormationState;
 use crate::model::aircraft::{GustNoise, Kinematics};
 use crate::model::integrator::{Rk4Buffers, StateBuffer};
+use crate::model::lanes::{F64x4, LANES};
 use crate::model::phase::OrbitPosition;
 
 impl<S> Default for FormationState<S> {
@@ -33,8 +34,9 @@ pub(super) struct Geometry<F> {
     pub(super) kinematics: Vec<Kinematics>,
     /// The frame each aircraft's rates take (`Aircraft::Frame`).
     pub(super) frames: Vec<F>,
-    /// Where each aircraft is on its orbit around the target.
-    pub(super) angles: Vec<OrbitPosition>,
+    /// Where each aircraft is on its orbit around the target, in blocks of `LANES` UAVs
+    /// (`OrbitBlocks`; the last block's unused lanes hold what the padding gave).
+    pub(super) angles: Vec<OrbitPosition<F64x4>>,
     /// Whether each UAV's target could not be orbited (`Formation::update_outputs`).
     pub(super) unorbitable: Vec<bool>,
 }
@@ -50,7 +52,7 @@ impl<F: Copy + Default> Geometry<F> {
     pub(super) fn size(&mut self, n: usize) {
         self.kinematics.resize(n, Kinematics::default());
         self.frames.resize(n, F::default());
-        self.angles.resize(n, OrbitPosition::default());
+        self.angles.resize(n.div_ceil(LANES), OrbitPosition::default());
     }
 }
 
