@@ -9,7 +9,7 @@ use super::integrator::StateVector;
 use super::outputs::{FormationOutputs, UavOutputs};
 use super::params::{AdaptationMode, FormationParams, Topology};
 use super::phase::{Coordination, DesiredCopies, OrbitBlocks, OrbitPosition, coordinate};
-use super::topology::{Neighbours, neighbours};
+use super::topology::{Links, neighbours};
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
@@ -66,7 +66,7 @@ pub struct Formation<A: Aircraft> {
     time: f64,
     state: FormationState<A::State>,
     status: Vec<UavStatus>,
-    neighbours: Vec<Neighbours>,
+    neighbours: Links,
     /// The parameter-driven loss (`lost_uav` at `loss_time`) has happened.
     scheduled_loss_done: bool,
     /// A loss has been detected (re-linking happened): switches on `after_loss` adaptation.
@@ -121,7 +121,7 @@ impl<A: Aircraft> Formation<A> {
         // gust_seed >= 0 is checked at the FMU boundary; unsigned_abs keeps any i32 a valid seed.
         let gust_rng = ChaCha8Rng::seed_from_u64(u64::from(params.gust_seed.unsigned_abs()));
         let mut f = Formation {
-            neighbours: neighbours(params.topology, &vec![true; n]),
+            neighbours: neighbours(params.topology, &vec![true; n]).into(),
             params,
             aircraft,
             start_time,
@@ -342,7 +342,7 @@ impl<A: Aircraft> Formation<A> {
         if relinked {
             self.loss_detected = true;
             let linked: Vec<bool> = self.status.iter().map(|s| s.linked).collect();
-            self.neighbours = neighbours(self.params.topology, &linked);
+            self.neighbours = neighbours(self.params.topology, &linked).into();
         }
     }
 

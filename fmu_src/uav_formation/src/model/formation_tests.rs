@@ -15,6 +15,7 @@ use crate::model::aircraft::{AircraftReport, Commands, Kinematics, Wind};
 use crate::model::guidance::Steering;
 use crate::model::lanes::{F64x4, LANES};
 use crate::model::params::{InitialCondition, UavModelKind};
+use crate::model::topology::Neighbours;
 use std::cell::Cell;
 
 fn kinematic(n: usize) -> FormationParams {
@@ -128,11 +129,11 @@ fn relinking_waits_for_the_detection_delay() {
     let before = advance_to(&mut f, 320.0, 0.5, &[]);
     assert_eq!(before, vec![FormationEvent::Lost { uav: 2, time: 300.0 }]);
     assert_eq!(f.status()[2], UavStatus { alive: false, lost_at: Some(300.0), linked: true });
-    assert_eq!(f.neighbours, neighbours(Topology::Chain, &[true; 4]), "still linked through UAV 3");
+    assert_eq!(f.neighbours[..], neighbours(Topology::Chain, &[true; 4]), "still linked through UAV 3");
     let then = f.advance(320.5, Environment::default());
     assert_eq!(then, vec![FormationEvent::Relinked { uav: 2, time: 300.0 + 20.003 }]);
     assert!(!f.status()[2].linked);
-    assert_eq!(f.neighbours, neighbours(Topology::Chain, &[true, true, false, true]));
+    assert_eq!(f.neighbours[..], neighbours(Topology::Chain, &[true, true, false, true]));
 }
 
 /// Event times within `TIME_EPS` (relative) of the current time are that time: a detection delay
@@ -337,7 +338,9 @@ fn check_refuses_each_inconsistency() {
     g.status.pop();
     shape("UAV status", g);
     let mut g = f.clone();
-    g.neighbours.pop();
+    let mut agents = g.neighbours.to_vec();
+    agents.pop();
+    g.neighbours = agents.into();
     shape("neighbours", g);
     let mut g = f.clone();
     g.outputs.uavs.pop();
@@ -348,11 +351,15 @@ fn check_refuses_each_inconsistency() {
 
     for (succ, pred) in [(Some(4), None), (None, Some(7))] {
         let mut g = f.clone();
-        g.neighbours[1] = Neighbours { succ, pred };
+        let mut agents = g.neighbours.to_vec();
+        agents[1] = Neighbours { succ, pred };
+        g.neighbours = agents.into();
         assert!(inconsistent(&g), "neighbours {succ:?} {pred:?}");
     }
     let mut g = f.clone();
-    g.neighbours[1] = Neighbours { succ: Some(3), pred: Some(0) };
+    let mut agents = g.neighbours.to_vec();
+    agents[1] = Neighbours { succ: Some(3), pred: Some(0) };
+    g.neighbours = agents.into();
     assert_eq!(g.check(&p), Ok(()), "indices in range are fine");
 
     for time in [f64::NAN, f64::INFINITY, -1.0] {
@@ -486,6 +493,7 @@ fn the_stage_in_lanes_is_the_scalar_derivative_bit_for_bit() {
     use crate::model::phase::{adaptation_rate, orbit_position};
     use crate::model::simulation::Simulation;
     fn check<A: Aircraft>(f: &Formation<A>, label: &str) {
+        assert!(f.status.iter().any(|s| !s.linked), "{label}: the lost UAV's neighbours are re-linked around it");
         let x = f.state();
         let mut geometry = Geometry::default();
         let mut rate = FormationState::default();

@@ -1,6 +1,8 @@
 //! The communication graph over the UAVs still linked (model.md sections 1-2).
 
+use super::lanes::{LANES, M64x4};
 use super::params::Topology;
+use crate::{each_lane, mask};
 use serde::{Deserialize, Serialize};
 
 /// Agent i's neighbours: the head of its outgoing link and the tail of its incoming link.
@@ -29,6 +31,68 @@ pub fn neighbours(topology: Topology, linked: &[bool]) -> Vec<Neighbours> {
         out[first].pred = Some(last);
     }
     out
+}
+
+/// The graph as the formation keeps it: each agent's neighbours (what is serialized) and, derived
+/// from them whenever they are set, the same in blocks of `LANES` agents for the RK4 stages
+/// (`NeighbourLanes`). The only way to build one is from the agents' neighbours, so the two
+/// always agree.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(from = "Vec<Neighbours>", into = "Vec<Neighbours>")]
+pub struct Links {
+    agents: Vec<Neighbours>,
+    blocks: Vec<NeighbourLanes>,
+}
+
+/// The neighbours of agents `LANES b .. LANES b + LANES` side by side: their indices (an agent
+/// without that neighbour, or a lane past the last agent, names its own lane: a readable entry
+/// whose value the masks discard) and which of them exist.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NeighbourLanes {
+    pub succ: [usize; LANES],
+    pub pred: [usize; LANES],
+    pub has_succ: M64x4,
+    pub has_pred: M64x4,
+}
+
+impl From<Vec<Neighbours>> for Links {
+    fn from(agents: Vec<Neighbours>) -> Self {
+        let blocks = (0..agents.len().div_ceil(LANES))
+            .map(|b| {
+                let at = |k: usize| agents.get(LANES * b + k).copied().unwrap_or_default();
+                let lanes: [Neighbours; LANES] = each_lane!(|k| at(k));
+                let own = |k: usize| LANES * b + k;
+                NeighbourLanes {
+                    succ: each_lane!(|k| lanes[k].succ.unwrap_or(own(k))),
+                    pred: each_lane!(|k| lanes[k].pred.unwrap_or(own(k))),
+                    has_succ: mask!(|k| lanes[k].succ.is_some()),
+                    has_pred: mask!(|k| lanes[k].pred.is_some()),
+                }
+            })
+            .collect();
+        Links { agents, blocks }
+    }
+}
+
+impl From<Links> for Vec<Neighbours> {
+    fn from(links: Links) -> Self {
+        links.agents
+    }
+}
+
+impl std::ops::Deref for Links {
+    type Target = [Neighbours];
+    fn deref(&self) -> &[Neighbours] {
+        &self.agents
+    }
+}
+
+impl Links {
+    /// Agents `LANES b ..` in lanes.
+    #[inline(always)]
+    pub fn block(&self, b: usize) -> &NeighbourLanes {
+        &self.blocks[b]
+    }
 }
 
 #[cfg(test)]
@@ -63,6 +127,26 @@ mod tests {
         let chain = neighbours(Topology::Chain, &[false, true, true, true]);
         assert_eq!(chain[1], Neighbours { succ: Some(2), pred: None });
         assert_eq!(chain[3], Neighbours { succ: None, pred: Some(2) });
+    }
+
+    /// The lanes name the same neighbours as the agents, block by block, and own lanes where
+    /// there is none (the ends of a chain, a lost member, the lanes past the last agent); a
+    /// serialized graph comes back with the same lanes.
+    #[test]
+    fn the_lanes_are_the_agents_neighbours() {
+        for topology in [Topology::Chain, Topology::Ring] {
+            let links = Links::from(neighbours(topology, &[true, true, false, true, true, true, false]));
+            for (i, nb) in links.iter().copied().enumerate().chain([(7, Neighbours::default())]) {
+                let (lanes, k) = (links.block(i / LANES), i % LANES);
+                assert_eq!((lanes.has_succ.lane(k), lanes.has_pred.lane(k)), (nb.succ.is_some(), nb.pred.is_some()));
+                assert_eq!((lanes.succ[k], lanes.pred[k]), (nb.succ.unwrap_or(i), nb.pred.unwrap_or(i)), "agent {i}");
+            }
+            // 4 -> 5; 5 -> nothing (chain) or 0 (ring); 6 is no member; lane 7 is past the end.
+            let closing = if topology == Topology::Ring { 0 } else { 5 };
+            assert_eq!(links.block(1).succ, [5, closing, 6, 7], "{topology:?}");
+            let bytes = postcard::to_allocvec(&links).expect("serializes");
+            assert_eq!(postcard::from_bytes::<Links>(&bytes).expect("deserializes"), links);
+        }
     }
 
     /// A full ring of 2: each member is the other's successor and predecessor (two links between

@@ -16,8 +16,7 @@ use crate::model::phase::{
     Coordination, CoordinationLanes, DesiredCopies, Neighbour, OrbitBlocks, OrbitPosition, adaptation_rate,
     coordinate_lanes, orbit_position_of,
 };
-use crate::model::topology::Neighbours;
-use crate::{each_lane, gather, mask};
+use crate::{each_lane, gather};
 use rayon::prelude::*;
 
 /// Smallest range of UAVs worth a task of its own (a few microseconds of work).
@@ -120,16 +119,9 @@ impl<A: Aircraft> Formation<A> {
                 speed_cmd: gather!(n, self.params.v0, |k| c[k].speed_cmd),
             };
         }
-        let (neighbours, copies) = (&self.neighbours[lo..lo + n], &copies[..n]);
-        let nb: [Neighbours; LANES] = each_lane!(|k| if k < n { neighbours[k] } else { Neighbours::default() });
-        let succ = Neighbour {
-            phi: gather!(n, 0.0, |k| nb[k].succ.map_or(0.0, |j| angles.phi(j))),
-            present: mask!(|k| nb[k].succ.is_some()),
-        };
-        let pred = Neighbour {
-            phi: gather!(n, 0.0, |k| nb[k].pred.map_or(0.0, |j| angles.phi(j))),
-            present: mask!(|k| nb[k].pred.is_some()),
-        };
+        let (nb, copies) = (self.neighbours.block(lo / LANES), &copies[..n]);
+        let succ = Neighbour { phi: F64x4(each_lane!(|k| angles.phi(nb.succ[k]))), present: nb.has_succ };
+        let pred = Neighbour { phi: F64x4(each_lane!(|k| angles.phi(nb.pred[k]))), present: nb.has_pred };
         let phi = angles.0[lo / LANES].phi;
         let copies_lanes = (gather!(n, 0.0, |k| copies[k].next), gather!(n, 0.0, |k| copies[k].prev));
         coordinate_lanes(&self.params, phi, succ, pred, copies_lanes)
@@ -164,12 +156,12 @@ impl<A: Aircraft> Formation<A> {
                 true => (adaptation_rate(&self.params, c.error_next), adaptation_rate(&self.params, c.error_prev)),
                 false => (F64x4::splat(0.0), F64x4::splat(0.0)),
             };
+            let nb = self.neighbours.block(i0 / LANES);
             for (k, r) in copy_rates.iter_mut().enumerate() {
-                let nb = self.neighbours[i0 + k];
                 *r = match alive[k] && adapt {
                     true => DesiredCopies {
-                        next: if nb.succ.is_some() { next.lane(k) } else { 0.0 },
-                        prev: if nb.pred.is_some() { prev.lane(k) } else { 0.0 },
+                        next: if nb.has_succ.lane(k) { next.lane(k) } else { 0.0 },
+                        prev: if nb.has_pred.lane(k) { prev.lane(k) } else { 0.0 },
                     },
                     false => DesiredCopies { next: 0.0, prev: 0.0 },
                 };
