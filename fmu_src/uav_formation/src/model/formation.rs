@@ -27,6 +27,12 @@ use pool::Pool;
 use workspace::{Geometry, Workspace};
 
 impl StateVector for DesiredCopies {
+    fn numbers(states: &[Self]) -> Option<&[f64]> {
+        Some(bytemuck::cast_slice(states))
+    }
+    fn numbers_mut(states: &mut [Self]) -> Option<&mut [f64]> {
+        Some(bytemuck::cast_slice_mut(states))
+    }
     fn add_scaled(&self, h: f64, r: &Self) -> Self {
         DesiredCopies { next: self.next + h * r.next, prev: self.prev + h * r.prev }
     }

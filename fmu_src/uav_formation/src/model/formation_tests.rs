@@ -631,3 +631,41 @@ fn the_avx2_stage_gives_the_baseline_bits() {
         }
     }
 }
+
+/// RK4's combinations over the numbers of the states (`StateVector::numbers`: the kinematic
+/// state, the desired copies) are their `add_scaled` state by state, bit for bit: a state whose
+/// `add_scaled` were not `x + h r` field by field, or a cast that mixed up fields or states,
+/// would differ.
+#[test]
+fn combinations_over_numbers_are_add_scaled() {
+    use crate::model::integrator::{StateVector, add_scaled4_slice, set_scaled_slice};
+    fn check<T: StateVector + std::fmt::Debug>(make: impl Fn(f64) -> T) {
+        let states = |seed: f64| -> Vec<T> { (0..7).map(|i| make(seed + 0.37 * f64::from(i))).collect() };
+        let (x, k1, k2, k3, k4) = (states(0.1), states(-2.3), states(5.9), states(-0.7), states(11.3));
+        assert!(T::numbers(&x).is_some(), "{:?} takes the numbers' path", x[0]);
+        let mut out = x.clone();
+        set_scaled_slice(&mut out, &x, 0.005, &k1);
+        let want: Vec<T> = x.iter().zip(&k1).map(|(x, k)| x.add_scaled(0.005, k)).collect();
+        assert_eq!(format!("{out:?}"), format!("{want:?}"), "x + h k");
+        let mut acc = x.clone();
+        add_scaled4_slice(&mut acc, [(0.01 / 6.0, &k1), (0.01 / 3.0, &k2), (0.01 / 3.0, &k3), (0.01 / 6.0, &k4)]);
+        let want: Vec<T> = (0..x.len())
+            .map(|i| {
+                x[i].add_scaled(0.01 / 6.0, &k1[i])
+                    .add_scaled(0.01 / 3.0, &k2[i])
+                    .add_scaled(0.01 / 3.0, &k3[i])
+                    .add_scaled(0.01 / 6.0, &k4[i])
+            })
+            .collect();
+        assert_eq!(format!("{acc:?}"), format!("{want:?}"), "the step's end");
+    }
+    // Fields of different scales, so that a field read from another's place changes the bits.
+    check(|s: f64| KinematicState {
+        north: 1e3 * s.sin(),
+        east: -7.5 * s,
+        altitude: 100.0 + s.cos(),
+        airspeed: 12.0 + 0.1 * s,
+        chi: (3.0 * s).sin(),
+    });
+    check(|s: f64| DesiredCopies { next: s.sin(), prev: 1e-3 * s.cos() });
+}

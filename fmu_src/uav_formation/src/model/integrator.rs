@@ -5,6 +5,50 @@
 pub trait StateVector: Clone {
     /// `self + h * rate`, where `rate` is a time derivative of the same shape.
     fn add_scaled(&self, h: f64, rate: &Self) -> Self;
+
+    /// The numbers of `states` in order, for a state that is nothing but its `f64` fields (a
+    /// `#[repr(C)]` struct, `bytemuck::Pod`) and whose `add_scaled` is `x + h r` field by field:
+    /// the buffers' combinations then run over one slice of numbers, which the compiler
+    /// vectorizes, with the same operations and so the same bits. `None` (the default): state by
+    /// state through `add_scaled`.
+    fn numbers(states: &[Self]) -> Option<&[f64]> {
+        let _ = states;
+        None
+    }
+
+    /// [`StateVector::numbers`], writable.
+    fn numbers_mut(states: &mut [Self]) -> Option<&mut [f64]> {
+        let _ = states;
+        None
+    }
+}
+
+/// `out = x + h rate` element by element (over the numbers where the state has them).
+pub fn set_scaled_slice<T: StateVector>(out: &mut [T], x: &[T], h: f64, rate: &[T]) {
+    if let (Some(xs), Some(rs), Some(os)) = (T::numbers(x), T::numbers(rate), T::numbers_mut(out)) {
+        for ((o, x), r) in os.iter_mut().zip(xs).zip(rs) {
+            *o = x + h * r;
+        }
+        return;
+    }
+    for ((o, x), r) in out.iter_mut().zip(x).zip(rate) {
+        *o = x.add_scaled(h, r);
+    }
+}
+
+/// `x = (((x + h1 k1) + h2 k2) + h3 k3) + h4 k4` element by element (over the numbers where the
+/// state has them): the operations of `rk4_step_at`'s last line in its order.
+pub fn add_scaled4_slice<T: StateVector>(x: &mut [T], [(h1, k1), (h2, k2), (h3, k3), (h4, k4)]: [(f64, &[T]); 4]) {
+    let numbers = (T::numbers(k1), T::numbers(k2), T::numbers(k3), T::numbers(k4));
+    if let ((Some(a), Some(b), Some(c), Some(d)), Some(xs)) = (numbers, T::numbers_mut(x)) {
+        for ((((x, a), b), c), d) in xs.iter_mut().zip(a).zip(b).zip(c).zip(d) {
+            *x = (((*x + h1 * a) + h2 * b) + h3 * c) + h4 * d;
+        }
+        return;
+    }
+    for ((((x, a), b), c), d) in x.iter_mut().zip(k1).zip(k2).zip(k3).zip(k4) {
+        *x = x.add_scaled(h1, a).add_scaled(h2, b).add_scaled(h3, c).add_scaled(h4, d);
+    }
 }
 
 impl StateVector for f64 {
@@ -54,15 +98,11 @@ impl<T: StateVector> StateBuffer for Vec<T> {
         if self.len() != x.len() {
             self.clone_from(x); // sized once; every element is overwritten below
         }
-        for ((s, x), r) in self.iter_mut().zip(x).zip(rate) {
-            *s = x.add_scaled(h, r);
-        }
+        set_scaled_slice(self, x, h, rate);
     }
     fn add_scaled4_assign(&mut self, [(h1, k1), (h2, k2), (h3, k3), (h4, k4)]: [(f64, &Self); 4]) {
         debug_assert!([k1, k2, k3, k4].iter().all(|k| k.len() == self.len()));
-        for ((((x, a), b), c), d) in self.iter_mut().zip(k1).zip(k2).zip(k3).zip(k4) {
-            *x = x.add_scaled(h1, a).add_scaled(h2, b).add_scaled(h3, c).add_scaled(h4, d);
-        }
+        add_scaled4_slice(self, [(h1, k1), (h2, k2), (h3, k3), (h4, k4)]);
     }
 }
 

@@ -8,7 +8,8 @@ use serde::{Deserialize, Serialize};
 use std::f64::consts::FRAC_2_PI;
 
 /// Agent i's own copies of the desired shifts of its two links (it has only local information).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, bytemuck::Pod, bytemuck::Zeroable)]
+#[repr(C)]
 pub struct DesiredCopies {
     /// dn_i: desired shift to its successor.
     pub next: f64,

@@ -53,6 +53,7 @@ impl Default for KinematicAircraft {
 
 /// The kinematic model's state (of one aircraft, or one per lane in the RK4 stages; `Default`: zeros).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[repr(C)]
 pub struct KinematicState<T = f64> {
     pub north: T,
     pub east: T,
@@ -64,7 +65,19 @@ pub struct KinematicState<T = f64> {
     pub chi: T,
 }
 
+// SAFETY: `#[repr(C)]` with five `f64` fields: no padding (checked below), and every bit pattern
+// is a valid value.
+unsafe impl bytemuck::Zeroable for KinematicState {}
+unsafe impl bytemuck::Pod for KinematicState {}
+const _: () = assert!(size_of::<KinematicState>() == 5 * size_of::<f64>());
+
 impl StateVector for KinematicState {
+    fn numbers(states: &[Self]) -> Option<&[f64]> {
+        Some(bytemuck::cast_slice(states))
+    }
+    fn numbers_mut(states: &mut [Self]) -> Option<&mut [f64]> {
+        Some(bytemuck::cast_slice_mut(states))
+    }
     fn add_scaled(&self, h: f64, r: &Self) -> Self {
         KinematicState {
             north: self.north + h * r.north,

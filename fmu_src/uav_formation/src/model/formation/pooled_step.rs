@@ -22,7 +22,7 @@ use super::workspace::{Geometry, Workspace};
 use super::{Formation, FormationState};
 use crate::model::aircraft::Aircraft;
 use crate::model::formation::stage::{Positions, Range};
-use crate::model::integrator::{Rk4Buffers, StateVector};
+use crate::model::integrator::{Rk4Buffers, add_scaled4_slice, set_scaled_slice};
 use crate::model::lanes::LANES;
 use crate::model::phase::{DesiredCopies, OrbitBlocks};
 use rayon::ThreadPool;
@@ -40,21 +40,6 @@ struct Advance<'a, S, F> {
     out: &'a mut FormationState<S>,
     next: &'a mut Geometry<F>,
     target: (f64, f64),
-}
-
-/// `out = x + c k` element by element (`StateBuffer::set_scaled`'s operations).
-fn set_scaled<T: StateVector>(out: &mut [T], x: &[T], c: f64, k: &[T]) {
-    for ((o, x), k) in out.iter_mut().zip(x).zip(k) {
-        *o = x.add_scaled(c, k);
-    }
-}
-
-/// `x = (((x + h1 k1) + h2 k2) + h3 k3) + h4 k4` element by element
-/// (`StateBuffer::add_scaled4_assign`'s operations).
-fn accumulate<T: StateVector>(x: &mut [T], [(h1, a), (h2, b), (h3, c), (h4, d)]: [(f64, &[T]); 4]) {
-    for ((((x, a), b), c), d) in x.iter_mut().zip(a).zip(b).zip(c).zip(d) {
-        *x = x.add_scaled(h1, a).add_scaled(h2, b).add_scaled(h3, c).add_scaled(h4, d);
-    }
 }
 
 /// Sized for `n` UAVs like `x` (no allocation when it already is; every element is overwritten
@@ -114,8 +99,8 @@ impl<A: Aircraft> Formation<A> {
                         copy_rates: &mut *copy_rates,
                     };
                     self.rates_of(range, noise, OrbitBlocks(&geo.angles));
-                    set_scaled(out_a, x_a, c, rates);
-                    set_scaled(out_c, x_c, c, copy_rates);
+                    set_scaled_slice(out_a, x_a, c, rates);
+                    set_scaled_slice(out_c, x_c, c, copy_rates);
                     self.positions_of(Positions { xs: out_a, kin: nk, frames: nf, angles: na }, target);
                 })
             })
@@ -162,8 +147,8 @@ impl<A: Aircraft> Formation<A> {
                 let range =
                     Range { lo: j * chunk, xs, copies, kin, frames, rates: &mut *rates, copy_rates: &mut *copy_rates };
                 self.rates_of(range, noise, OrbitBlocks(&geo.angles));
-                accumulate(x_a, [(h1, a1), (h2, a2), (h3, a3), (h4, rates)]);
-                accumulate(x_c, [(h1, c1), (h2, c2), (h3, c3), (h4, copy_rates)]);
+                add_scaled4_slice(x_a, [(h1, a1), (h2, a2), (h3, a3), (h4, rates)]);
+                add_scaled4_slice(x_c, [(h1, c1), (h2, c2), (h3, c3), (h4, copy_rates)]);
             })
         });
     }
