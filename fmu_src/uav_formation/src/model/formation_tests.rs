@@ -483,7 +483,7 @@ fn a_stage_splits_into_four_ranges_per_thread_of_at_least_256_uavs() {
 /// The stage evaluates four UAVs at a time in lanes (stage.rs; `lanes::Real`); the outputs and
 /// this test take the same equations one UAV at a time (`coordination`, `commands`,
 /// `Aircraft::derivative`, `phase::orbit_position`). They perform the same operations, so the
-/// rates must be the same bits, lane by lane: 7 UAVs (a block of four and a short one of three),
+/// rates must be the same bits, lane by lane: 15 UAVs (three blocks of four and a short one of three),
 /// one of them lost, adaptation on with either sigmoid, wind and a moving target, chain and ring,
 /// both orbit directions; the 6-DOF (steering by course) too. A lane that read another UAV's
 /// quantity, or a pad that reached a result, would differ.
@@ -494,6 +494,12 @@ fn the_stage_in_lanes_is_the_scalar_derivative_bit_for_bit() {
     use crate::model::simulation::Simulation;
     fn check<A: Aircraft>(f: &Formation<A>, label: &str) {
         assert!(f.status.iter().any(|s| !s.linked), "{label}: the lost UAV's neighbours are re-linked around it");
+        // Blocks whose neighbours are all the next UAVs (1-4) or all the previous ones (9-12),
+        // which the stage reads as shifted blocks, and blocks it reads lane by lane (5-8, around
+        // the lost UAV 6, and the short block 13-15).
+        let links = &f.neighbours;
+        assert!(links.block(0).succ_is_next && links.block(2).pred_is_previous, "{label}");
+        assert!(!links.block(1).succ_is_next && !links.block(3).pred_is_previous, "{label}");
         let x = f.state();
         let mut geometry = Geometry::default();
         let mut rate = FormationState::default();
@@ -560,7 +566,7 @@ fn the_stage_in_lanes_is_the_scalar_derivative_bit_for_bit() {
             adaptation: AdaptationMode::Always,
             lost_uav: 6,
             loss_time: 0.25,
-            ..FormationParams::defaults(7)
+            ..FormationParams::defaults(15)
         };
         let mut sim = Simulation::new(p, env, 0.0).expect("builds");
         for t in [0.5, 0.55] {

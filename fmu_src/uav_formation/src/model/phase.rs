@@ -60,6 +60,20 @@ impl OrbitBlocks<'_> {
         self.0[i / LANES].phi.lane(i % LANES)
     }
 
+    /// The orbit angles of UAVs `LANES b + 1 ..= LANES b + LANES` (block b+1 exists).
+    #[inline(always)]
+    pub fn phi_after(self, b: usize) -> F64x4 {
+        let (this, next) = (self.0[b].phi.0, self.0[b + 1].phi.0);
+        F64x4([this[1], this[2], this[3], next[0]])
+    }
+
+    /// The orbit angles of UAVs `LANES b - 1 .. LANES b + LANES - 1` (b >= 1).
+    #[inline(always)]
+    pub fn phi_before(self, b: usize) -> F64x4 {
+        let (previous, this) = (self.0[b - 1].phi.0, self.0[b].phi.0);
+        F64x4([previous[3], this[0], this[1], this[2]])
+    }
+
     /// UAV i's orbit position.
     #[inline(always)]
     pub fn get(self, i: usize) -> OrbitPosition {

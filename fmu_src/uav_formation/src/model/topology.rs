@@ -53,6 +53,11 @@ pub struct NeighbourLanes {
     pub pred: [usize; LANES],
     pub has_succ: M64x4,
     pub has_pred: M64x4,
+    /// Every lane's successor is the next agent (`succ[k] = LANES b + k + 1`): the common case,
+    /// which the stage reads as a shift of the blocks instead of lane by lane.
+    pub succ_is_next: bool,
+    /// Every lane's predecessor is the previous agent (`pred[k] = LANES b + k - 1`).
+    pub pred_is_previous: bool,
 }
 
 impl From<Vec<Neighbours>> for Links {
@@ -67,6 +72,8 @@ impl From<Vec<Neighbours>> for Links {
                     pred: each_lane!(|k| lanes[k].pred.unwrap_or(own(k))),
                     has_succ: mask!(|k| lanes[k].succ.is_some()),
                     has_pred: mask!(|k| lanes[k].pred.is_some()),
+                    succ_is_next: lanes.iter().enumerate().all(|(k, nb)| nb.succ == Some(own(k) + 1)),
+                    pred_is_previous: lanes.iter().enumerate().all(|(k, nb)| nb.pred.is_some_and(|j| j + 1 == own(k))),
                 }
             })
             .collect();
@@ -141,6 +148,15 @@ mod tests {
                 assert_eq!((lanes.has_succ.lane(k), lanes.has_pred.lane(k)), (nb.succ.is_some(), nb.pred.is_some()));
                 assert_eq!((lanes.succ[k], lanes.pred[k]), (nb.succ.unwrap_or(i), nb.pred.unwrap_or(i)), "agent {i}");
             }
+            assert!(!links.block(0).pred_is_previous && !links.block(0).succ_is_next, "{topology:?}: 1 -> 3");
+            assert!(!links.block(1).pred_is_previous && !links.block(1).succ_is_next);
+            let full = Links::from(neighbours(topology, &[true; 9]));
+            assert!(full.block(1).succ_is_next && full.block(1).pred_is_previous, "{topology:?}: 4..8 in a row");
+            assert!(
+                !full.block(0).pred_is_previous && full.block(0).succ_is_next,
+                "{topology:?}: 0 has no predecessor 0 - 1"
+            );
+            assert!(!full.block(2).succ_is_next, "{topology:?}: 8 is the last");
             // 4 -> 5; 5 -> nothing (chain) or 0 (ring); 6 is no member; lane 7 is past the end.
             let closing = if topology == Topology::Ring { 0 } else { 5 };
             assert_eq!(links.block(1).succ, [5, closing, 6, 7], "{topology:?}");

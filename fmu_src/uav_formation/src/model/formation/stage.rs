@@ -119,9 +119,18 @@ impl<A: Aircraft> Formation<A> {
                 speed_cmd: gather!(n, self.params.v0, |k| c[k].speed_cmd),
             };
         }
-        let (nb, copies) = (self.neighbours.block(lo / LANES), &copies[..n]);
-        let succ = Neighbour { phi: F64x4(each_lane!(|k| angles.phi(nb.succ[k]))), present: nb.has_succ };
-        let pred = Neighbour { phi: F64x4(each_lane!(|k| angles.phi(nb.pred[k]))), present: nb.has_pred };
+        let (b, copies) = (lo / LANES, &copies[..n]);
+        let nb = self.neighbours.block(b);
+        let succ_phi = match nb.succ_is_next {
+            true => angles.phi_after(b),
+            false => F64x4(each_lane!(|k| angles.phi(nb.succ[k]))),
+        };
+        let pred_phi = match nb.pred_is_previous {
+            true => angles.phi_before(b),
+            false => F64x4(each_lane!(|k| angles.phi(nb.pred[k]))),
+        };
+        let succ = Neighbour { phi: succ_phi, present: nb.has_succ };
+        let pred = Neighbour { phi: pred_phi, present: nb.has_pred };
         let phi = angles.0[lo / LANES].phi;
         let copies_lanes = (gather!(n, 0.0, |k| copies[k].next), gather!(n, 0.0, |k| copies[k].prev));
         coordinate_lanes(&self.params, phi, succ, pred, copies_lanes)
