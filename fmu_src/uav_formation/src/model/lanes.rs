@@ -299,7 +299,9 @@ impl Real for F64x4 {
     }
     #[inline(always)]
     fn select(m: M64x4, a: Self, b: Self) -> Self {
-        let pick = |m: u64, (a, b): (f64, f64)| f64::from_bits((m & a.to_bits()) | (!m & b.to_bits()));
+        // A lane is all ones or all zeros, so a test of it is the bitwise choice, and the
+        // compiler makes it one blend instruction (not an and, an and-not and an or).
+        let pick = |m: u64, (a, b): (f64, f64)| if m != 0 { a } else { b };
         let ab = lanewise!(a.0, b.0, |a, b| (a, b));
         F64x4(lanewise!(m.0, ab, pick))
     }
