@@ -250,11 +250,15 @@ impl<A: Aircraft> Formation<A> {
         self.step_start = self.time;
         let mut events = Vec::new();
         self.pool.start(self.params.threads);
-        match self.pool.handle() {
-            Some(pool) => pool.install(|| self.integrate_to(t_end, &mut events)),
-            None => self.integrate_to(t_end, &mut events),
+        let pool = self.pool.handle();
+        let mut run = || {
+            self.integrate_to(t_end, &mut events);
+            self.update_outputs();
+        };
+        match pool {
+            Some(pool) => pool.install(run),
+            None => run(),
         }
-        self.update_outputs();
         events
     }
 

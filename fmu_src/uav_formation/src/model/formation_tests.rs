@@ -461,10 +461,10 @@ fn threads_start_one_pool_of_that_many_threads_and_keep_it() {
 }
 
 /// The ranges of a stage (stage.rs): all UAVs in one range on one thread or up to 256 UAVs;
-/// otherwise four ranges per thread, at least 256 UAVs each and a multiple of the lane width.
+/// otherwise eight ranges per thread, at least 256 UAVs each and a multiple of the lane width.
 /// (The results are the same with any split; this pins the split that pays.)
 #[test]
-fn a_stage_splits_into_four_ranges_per_thread_of_at_least_256_uavs() {
+fn a_stage_splits_into_eight_ranges_per_thread_of_at_least_256_uavs() {
     let env = Environment::default();
     let mut one = start(FormationParams { threads: 1, ..kinematic(300) });
     one.advance(0.1, env);
@@ -476,8 +476,8 @@ fn a_stage_splits_into_four_ranges_per_thread_of_at_least_256_uavs() {
     }
     assert_eq!(two.chunk(257), 256, "at least 256 UAVs per range");
     assert_eq!(two.chunk(300), 256);
-    assert_eq!(two.chunk(10_000), 1252, "10,000 / (4 x 2) = 1250, rounded up to a multiple of 4");
-    assert_eq!(two.chunk(40_001), 5004);
+    assert_eq!(two.chunk(10_000), 628, "10,000 / (8 x 2) = 625, rounded up to a multiple of 4");
+    assert_eq!(two.chunk(40_001), 2504);
 }
 
 /// The stage evaluates four UAVs at a time in lanes (stage.rs; `lanes::Real`); the outputs and

@@ -45,11 +45,13 @@ pub(super) struct Range<'a, S, F> {
 }
 
 impl<A: Aircraft> Formation<A> {
-    /// UAVs per range: all of them on one thread; otherwise four ranges per thread of at least
-    /// `MIN_CHUNK` UAVs (so one range for up to `MIN_CHUNK`), a multiple of the lane width.
+    /// UAVs per range: all of them on one thread; otherwise eight ranges per thread of at least
+    /// `MIN_CHUNK` UAVs (so one range for up to `MIN_CHUNK`), a multiple of the lane width. Eight,
+    /// so that the ranges of a thread that loses its core for a while (a shared virtual machine's
+    /// steal time) are taken over by the others.
     pub(super) fn chunk(&self, n: usize) -> usize {
         match &self.pool.get() {
-            Some(pool) => n.div_ceil(4 * pool.current_num_threads()).max(MIN_CHUNK).next_multiple_of(LANES),
+            Some(pool) => n.div_ceil(8 * pool.current_num_threads()).max(MIN_CHUNK).next_multiple_of(LANES),
             None => n.max(1),
         }
     }
