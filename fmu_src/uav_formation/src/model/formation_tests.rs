@@ -595,18 +595,22 @@ fn the_avx2_stage_gives_the_baseline_bits() {
         f.derivative_into(f.time, x, &[], &mut geometry, &mut rate);
         let n = x.aircraft.len();
         let target = f.environment.target_at(f.time - f.step_start);
-        let (mut kin, mut angles) = (vec![Kinematics::default(); n], vec![OrbitPosition::default(); n.div_ceil(LANES)]);
+        let (mut flights, mut angles) =
+            (vec![Default::default(); n.div_ceil(LANES)], vec![OrbitPosition::default(); n.div_ceil(LANES)]);
         let mut frames = vec![A::Frame::default(); n];
-        let positions = stage::Positions { xs: &x.aircraft, kin: &mut kin, frames: &mut frames, angles: &mut angles };
+        let positions =
+            stage::Positions { xs: &x.aircraft, flights: &mut flights, frames: &mut frames, angles: &mut angles };
         f.positions_in(positions, target);
         assert!(angles == geometry.angles, "the orbit positions");
+        // (By their printed bits: the kinematic aircraft's course is NaN, which no comparison equals.)
+        assert_eq!(format!("{flights:?}"), format!("{:?}", geometry.flights), "the airspeeds and courses");
         assert!(frames == geometry.frames, "the frames");
         let (mut rates, mut copy_rates) = (x.aircraft.clone(), x.copies.clone());
         let range = Range {
             lo: 0,
             xs: &x.aircraft,
             copies: &x.copies,
-            kin: &kin,
+            flights: &flights,
             frames: &frames,
             rates: &mut rates,
             copy_rates: &mut copy_rates,

@@ -190,7 +190,7 @@ pub fn orbit_commands(
 
 /// What the guidance reads from an aircraft (one, or one per lane): `Kinematics`'
 /// `horizontal_airspeed` and `course`.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Default)]
 pub struct Flight<T> {
     pub horizontal_airspeed: T,
     pub course: T,

@@ -75,25 +75,31 @@ impl<A: Aircraft> Formation<A> {
             let Advance { x, cur, geo, k, c, out, next, target } = a;
             let ranges = (
                 (cur.aircraft.par_chunks(chunk), cur.copies.par_chunks(chunk)),
-                (geo.kinematics.par_chunks(chunk), geo.frames.par_chunks(chunk)),
+                (geo.flights.par_chunks(chunk / LANES), geo.frames.par_chunks(chunk)),
                 (k.aircraft.par_chunks_mut(chunk), k.copies.par_chunks_mut(chunk)),
                 (x.aircraft.par_chunks(chunk), x.copies.par_chunks(chunk)),
                 (out.aircraft.par_chunks_mut(chunk), out.copies.par_chunks_mut(chunk)),
                 (
-                    next.kinematics.par_chunks_mut(chunk),
+                    next.flights.par_chunks_mut(chunk / LANES),
                     next.frames.par_chunks_mut(chunk),
                     next.angles.par_chunks_mut(chunk / LANES),
                 ),
             );
             pool.install(|| {
                 ranges.into_par_iter().enumerate().for_each(|(j, r)| {
-                    let ((xs, copies), (kin, frames), (rates, copy_rates), (x_a, x_c), (out_a, out_c), (nk, nf, na)) =
-                        r;
+                    let (
+                        (xs, copies),
+                        (flights, frames),
+                        (rates, copy_rates),
+                        (x_a, x_c),
+                        (out_a, out_c),
+                        (nk, nf, na),
+                    ) = r;
                     let range = Range {
                         lo: j * chunk,
                         xs,
                         copies,
-                        kin,
+                        flights,
                         frames,
                         rates: &mut *rates,
                         copy_rates: &mut *copy_rates,
@@ -101,7 +107,7 @@ impl<A: Aircraft> Formation<A> {
                     self.rates_of(range, noise, OrbitBlocks(&geo.angles));
                     set_scaled_slice(out_a, x_a, c, rates);
                     set_scaled_slice(out_c, x_c, c, copy_rates);
-                    self.positions_of(Positions { xs: out_a, kin: nk, frames: nf, angles: na }, target);
+                    self.positions_of(Positions { xs: out_a, flights: nk, frames: nf, angles: na }, target);
                 })
             })
         };
@@ -135,7 +141,7 @@ impl<A: Aircraft> Formation<A> {
         let (cur, geo) = (&*stage, &*geo_b);
         let ranges = (
             (cur.aircraft.par_chunks(chunk), cur.copies.par_chunks(chunk)),
-            (geo.kinematics.par_chunks(chunk), geo.frames.par_chunks(chunk)),
+            (geo.flights.par_chunks(chunk / LANES), geo.frames.par_chunks(chunk)),
             (k4.aircraft.par_chunks_mut(chunk), k4.copies.par_chunks_mut(chunk)),
             (x.aircraft.par_chunks_mut(chunk), x.copies.par_chunks_mut(chunk)),
             (k1.aircraft.par_chunks(chunk), k2.aircraft.par_chunks(chunk), k3.aircraft.par_chunks(chunk)),
@@ -143,9 +149,16 @@ impl<A: Aircraft> Formation<A> {
         );
         pool.install(|| {
             ranges.into_par_iter().enumerate().for_each(|(j, r)| {
-                let ((xs, copies), (kin, frames), (rates, copy_rates), (x_a, x_c), (a1, a2, a3), (c1, c2, c3)) = r;
-                let range =
-                    Range { lo: j * chunk, xs, copies, kin, frames, rates: &mut *rates, copy_rates: &mut *copy_rates };
+                let ((xs, copies), (flights, frames), (rates, copy_rates), (x_a, x_c), (a1, a2, a3), (c1, c2, c3)) = r;
+                let range = Range {
+                    lo: j * chunk,
+                    xs,
+                    copies,
+                    flights,
+                    frames,
+                    rates: &mut *rates,
+                    copy_rates: &mut *copy_rates,
+                };
                 self.rates_of(range, noise, OrbitBlocks(&geo.angles));
                 add_scaled4_slice(x_a, [(h1, a1), (h2, a2), (h3, a3), (h4, rates)]);
                 add_scaled4_slice(x_c, [(h1, c1), (h2, c2), (h3, c3), (h4, copy_rates)]);

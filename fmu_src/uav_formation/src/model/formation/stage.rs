@@ -26,7 +26,8 @@ const MIN_CHUNK: usize = 256;
 /// and orbit positions go.
 pub(super) struct Positions<'a, S, F> {
     pub(super) xs: &'a [S],
-    pub(super) kin: &'a mut [Kinematics],
+    /// The range's blocks of what the guidance reads (`Flight`).
+    pub(super) flights: &'a mut [Flight<F64x4>],
     pub(super) frames: &'a mut [F],
     /// The range's blocks of orbit positions (`OrbitBlocks`).
     pub(super) angles: &'a mut [OrbitPosition<F64x4>],
@@ -38,7 +39,7 @@ pub(super) struct Range<'a, S, F> {
     pub(super) lo: usize,
     pub(super) xs: &'a [S],
     pub(super) copies: &'a [DesiredCopies],
-    pub(super) kin: &'a [Kinematics],
+    pub(super) flights: &'a [Flight<F64x4>],
     pub(super) frames: &'a [F],
     pub(super) rates: &'a mut [S],
     pub(super) copy_rates: &'a mut [DesiredCopies],
@@ -61,13 +62,18 @@ impl<A: Aircraft> Formation<A> {
     #[inline(always)]
     pub(super) fn positions_in(&self, range: Positions<'_, A::State, A::Frame>, target: (f64, f64)) {
         let wind = &self.environment.wind;
-        let Positions { xs, kin, frames, angles } = range;
-        let blocks = xs.chunks(LANES).zip(kin.chunks_mut(LANES)).zip(frames.chunks_mut(LANES)).zip(angles.iter_mut());
-        for (((xs, kin), frames), block) in blocks {
+        let Positions { xs, flights, frames, angles } = range;
+        let blocks = xs.chunks(LANES).zip(flights.iter_mut()).zip(frames.chunks_mut(LANES)).zip(angles.iter_mut());
+        for (((xs, flight), frames), block) in blocks {
+            let mut kin = [Kinematics::default(); LANES];
             for ((x, k), f) in xs.iter().zip(kin.iter_mut()).zip(frames.iter_mut()) {
                 (*k, *f) = self.aircraft.stage_kinematics(x, wind);
             }
             let n = xs.len();
+            *flight = Flight {
+                horizontal_airspeed: gather!(n, self.params.v0, |k| kin[k].horizontal_airspeed),
+                course: gather!(n, 0.0, |k| kin[k].course),
+            };
             let dn = gather!(n, 1.0, |k| kin[k].north - target.0);
             let de = gather!(n, 0.0, |k| kin[k].east - target.1);
             *block = orbit_position_of((dn, de));
@@ -81,20 +87,20 @@ impl<A: Aircraft> Formation<A> {
         let chunk = self.chunk(n);
         geometry.size(n);
         let target = self.environment.target_at(t - self.step_start);
-        let Geometry { kinematics, frames, angles, .. } = geometry;
+        let Geometry { flights, frames, angles, .. } = geometry;
         match self.pool.get() {
             Some(pool) => pool.install(|| {
                 let ranges = (
                     x.aircraft.par_chunks(chunk),
-                    kinematics.par_chunks_mut(chunk),
+                    flights.par_chunks_mut(chunk.div_ceil(LANES)),
                     frames.par_chunks_mut(chunk),
                     angles.par_chunks_mut(chunk.div_ceil(LANES)),
                 );
-                ranges.into_par_iter().for_each(|(xs, kin, frames, angles)| {
-                    self.positions_of(Positions { xs, kin, frames, angles }, target)
+                ranges.into_par_iter().for_each(|(xs, flights, frames, angles)| {
+                    self.positions_of(Positions { xs, flights, frames, angles }, target)
                 })
             }),
-            None => self.positions_of(Positions { xs: &x.aircraft, kin: kinematics, frames, angles }, target),
+            None => self.positions_of(Positions { xs: &x.aircraft, flights, frames, angles }, target),
         }
     }
 
@@ -143,7 +149,7 @@ impl<A: Aircraft> Formation<A> {
     /// lost UAVs and their copies frozen. Inlined into both versions of `isa.rs`.
     #[inline(always)]
     pub(super) fn rates_in(&self, range: Range<'_, A::State, A::Frame>, noise: &[GustNoise], angles: OrbitBlocks<'_>) {
-        let Range { lo, xs, copies, kin, frames, rates, copy_rates } = range;
+        let Range { lo, xs, copies, flights, frames, rates, copy_rates } = range;
         let adapt = self.adaptation_on();
         let env = &self.environment;
         let blocks =
@@ -152,12 +158,7 @@ impl<A: Aircraft> Formation<A> {
             let (i0, n) = (lo + b * LANES, xs.len());
             let c = self.coordination_lanes(i0, n, angles, copies);
             // The block's slices (of length n), so that the lanes k < n are read without bounds checks.
-            let kin = &kin[b * LANES..b * LANES + n];
-            let orbit = angles.0[i0 / LANES];
-            let flight = Flight {
-                horizontal_airspeed: gather!(n, self.params.v0, |k| kin[k].horizontal_airspeed),
-                course: gather!(n, 0.0, |k| kin[k].course),
-            };
+            let (orbit, flight) = (angles.0[i0 / LANES], flights[b]);
             let target_velocity = env.target_velocity();
             let (cmd, _) =
                 orbit_commands_in(&self.params, &orbit, flight, c.speed_cmd, target_velocity, &env.wind, A::STEERING);
@@ -203,12 +204,12 @@ impl<A: Aircraft> Formation<A> {
             rate.aircraft.clone_from(&x.aircraft); // sized once; every element is overwritten
         }
         rate.copies.resize(n, DesiredCopies { next: 0.0, prev: 0.0 });
-        let Geometry { kinematics, frames, angles, .. } = geometry;
+        let Geometry { flights, frames, angles, .. } = geometry;
         let range = Range {
             lo: 0,
             xs: &x.aircraft,
             copies: &x.copies,
-            kin: kinematics,
+            flights,
             frames,
             rates: &mut rate.aircraft,
             copy_rates: &mut rate.copies,

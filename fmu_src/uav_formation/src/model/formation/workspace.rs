@@ -4,7 +4,8 @@
 //! they are never serialized.
 
 use super::FormationState;
-use crate::model::aircraft::{GustNoise, Kinematics};
+use crate::model::aircraft::GustNoise;
+use crate::model::guidance::Flight;
 use crate::model::integrator::{Rk4Buffers, StateBuffer};
 use crate::model::lanes::{F64x4, LANES};
 use crate::model::phase::OrbitPosition;
@@ -30,8 +31,9 @@ impl<S: crate::model::integrator::StateVector> StateBuffer for FormationState<S>
 /// `Formation::derivative_into` (`stage.rs`).
 #[derive(Debug)]
 pub(super) struct Geometry<F> {
-    /// What the guidance reads from each aircraft's state.
-    pub(super) kinematics: Vec<Kinematics>,
+    /// What the guidance reads from each aircraft's state, in blocks of `LANES` UAVs like
+    /// `angles` (the unused lanes of the last block hold the padding V0 and 0).
+    pub(super) flights: Vec<Flight<F64x4>>,
     /// The frame each aircraft's rates take (`Aircraft::Frame`).
     pub(super) frames: Vec<F>,
     /// Where each aircraft is on its orbit around the target, in blocks of `LANES` UAVs
@@ -43,14 +45,14 @@ pub(super) struct Geometry<F> {
 
 impl<F> Default for Geometry<F> {
     fn default() -> Self {
-        Geometry { kinematics: Vec::new(), frames: Vec::new(), angles: Vec::new(), unorbitable: Vec::new() }
+        Geometry { flights: Vec::new(), frames: Vec::new(), angles: Vec::new(), unorbitable: Vec::new() }
     }
 }
 
 impl<F: Copy + Default> Geometry<F> {
     /// Sized for `n` UAVs (no allocation when it already is).
     pub(super) fn size(&mut self, n: usize) {
-        self.kinematics.resize(n, Kinematics::default());
+        self.flights.resize(n.div_ceil(LANES), Flight::default());
         self.frames.resize(n, F::default());
         self.angles.resize(n.div_ceil(LANES), OrbitPosition::default());
     }
