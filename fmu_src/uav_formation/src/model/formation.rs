@@ -415,7 +415,7 @@ impl<A: Aircraft> Formation<A> {
             let OrbitCommand { commands: cmd, unorbitable } = self.commands(&kin, &orbit, &c);
             *flag = unorbitable;
             *slot = UavOutputs {
-                aircraft: self.aircraft.report(&self.state.aircraft[i], &cmd, &wind),
+                aircraft: self.aircraft.report(&self.state.aircraft[i], kin, &cmd, &wind),
                 phase: orbit.phi,
                 radius: orbit.distance,
                 speed_cmd: c.speed_cmd,

@@ -250,8 +250,8 @@ impl Aircraft for Counting {
     fn stage_kinematics(&self, x: &KinematicState, wind: &Wind) -> (Kinematics, ()) {
         self.0.stage_kinematics(x, wind)
     }
-    fn report(&self, x: &KinematicState, cmd: &Commands, wind: &Wind) -> AircraftReport {
-        self.0.report(x, cmd, wind)
+    fn report(&self, x: &KinematicState, motion: Kinematics, cmd: &Commands, wind: &Wind) -> AircraftReport {
+        self.0.report(x, motion, cmd, wind)
     }
 }
 

@@ -209,8 +209,7 @@ impl Aircraft for KinematicAircraft {
 
     /// Roll is the coordinated-turn bank angle atan(V chi'/g); pitch the flight-path angle;
     /// heading is chi; the kinematic model has no actuators, so throttle, elevator and aileron are 0.
-    fn report(&self, x: &KinematicState, cmd: &Commands, wind: &Wind) -> AircraftReport {
-        let k = self.kinematics(x, wind);
+    fn report(&self, x: &KinematicState, k: Kinematics, cmd: &Commands, wind: &Wind) -> AircraftReport {
         let chi_dot = self.rate(x, cmd, wind).chi;
         let climb = self.climb_rate(x, cmd);
         AircraftReport {
@@ -326,13 +325,14 @@ mod tests {
         let calm = Wind::default();
         // At the bank limit and the climb limit: roll = atan(tan 45 deg) = 45 deg, pitch = asin(2.5/12).
         let x = state(12.0, 7.0);
-        let r = ac.report(&x, &command(7.0 + FRAC_PI_2, 150.0, 0.0), &calm);
+        let r = ac.report(&x, ac.kinematics(&x, &calm), &command(7.0 + FRAC_PI_2, 150.0, 0.0), &calm);
         close("roll at the bank limit", r.roll, FRAC_PI_4);
         close("pitch at the climb limit", r.pitch, (2.5_f64 / 12.0).asin());
         close("heading", r.heading, 7.0 - 2.0 * PI);
         assert_eq!((r.throttle, r.elevator, r.aileron), (0.0, 0.0, 0.0));
         // Below the limits: chi' = 0.1 + 0.12 rad/s, climb 0.5 x (-3 m) = -1.5 m/s.
-        let r = ac.report(&state(12.0, 0.3), &command(0.4, 97.0, 0.12), &calm);
+        let x = state(12.0, 0.3);
+        let r = ac.report(&x, ac.kinematics(&x, &calm), &command(0.4, 97.0, 0.12), &calm);
         close("roll", r.roll, (12.0 * 0.22 / GRAVITY).atan());
         close("pitch", r.pitch, (-1.5_f64 / 12.0).asin());
     }

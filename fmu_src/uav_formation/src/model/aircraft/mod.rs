@@ -200,6 +200,8 @@ pub trait Aircraft: Clone + Debug + Serialize + DeserializeOwned + PartialEq + S
         self.derivative(x, cmd, wind, noise)
     }
 
-    /// Every reported output, given the commands in force.
-    fn report(&self, x: &Self::State, cmd: &Commands, wind: &Wind) -> AircraftReport;
+    /// Every reported output, given the commands in force and `motion`, which is
+    /// `kinematics(x, wind)` (the caller has it already: computing it again would double the
+    /// outputs' cost).
+    fn report(&self, x: &Self::State, motion: Kinematics, cmd: &Commands, wind: &Wind) -> AircraftReport;
 }

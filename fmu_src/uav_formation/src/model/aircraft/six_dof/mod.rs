@@ -216,8 +216,7 @@ impl Aircraft for SixDofAircraft {
         (k, frame)
     }
 
-    fn report(&self, x: &SixDofState, cmd: &Commands, wind: &Wind) -> AircraftReport {
-        let k = self.kinematics(x, wind);
+    fn report(&self, x: &SixDofState, k: Kinematics, cmd: &Commands, wind: &Wind) -> AircraftReport {
         let d = self.autopilot_output(x, cmd, wind).deflections;
         AircraftReport {
             motion: k,
