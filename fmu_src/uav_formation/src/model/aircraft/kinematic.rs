@@ -10,7 +10,7 @@
 use super::{Aircraft, AircraftReport, Commands, GustNoise, Kinematics, Wind};
 use crate::gather;
 use crate::model::angles::wrap;
-use crate::model::guidance::Steering;
+use crate::model::guidance::{Flight, Steering};
 use crate::model::integrator::StateVector;
 use crate::model::lanes::{F64x4, Real};
 use crate::model::params::InitialCondition;
@@ -194,6 +194,25 @@ impl Aircraft for KinematicAircraft {
     }
 
     /// The horizontal air-relative velocity is V (cos chi, sin chi), of magnitude |V|.
+    /// `stage_kinematics`' fields read from the states directly.
+    #[inline(always)]
+    fn stage_block(
+        &self,
+        xs: &[KinematicState],
+        _wind: &Wind,
+        _frames: &mut [()],
+        target: (f64, f64),
+        pad_airspeed: f64,
+    ) -> ((F64x4, F64x4), Flight<F64x4>) {
+        let n = xs.len();
+        let relative = (gather!(n, 1.0, |k| xs[k].north - target.0), gather!(n, 0.0, |k| xs[k].east - target.1));
+        let flight = Flight {
+            horizontal_airspeed: gather!(n, pad_airspeed, |k| xs[k].airspeed.abs()),
+            course: gather!(n, 0.0, |_k| f64::NAN),
+        };
+        (relative, flight)
+    }
+
     fn stage_kinematics(&self, x: &KinematicState, _wind: &Wind) -> (Kinematics, ()) {
         let k = Kinematics {
             north: x.north,

@@ -4,10 +4,11 @@
 pub mod kinematic;
 pub mod six_dof;
 
-use super::guidance::Steering;
+use super::guidance::{Flight, Steering};
 use super::integrator::StateVector;
-use super::lanes::F64x4;
+use super::lanes::{F64x4, LANES};
 use super::params::InitialCondition;
+use crate::gather;
 use serde::{Serialize, de::DeserializeOwned};
 use std::fmt::Debug;
 
@@ -185,6 +186,33 @@ pub trait Aircraft: Clone + Debug + Serialize + DeserializeOwned + PartialEq + S
     /// heading), and the frame its rates will take (`derivative_in`).
     fn stage_kinematics(&self, x: &Self::State, wind: &Wind) -> (Kinematics, Self::Frame) {
         (self.kinematics(x, wind), Self::Frame::default())
+    }
+
+    /// `stage_kinematics` of the up to `LANES` states `xs` of a block, in lanes: the position
+    /// relative to `target` (north, east; lanes past the block's end 1 and 0) and what the
+    /// guidance reads (past the end `pad_airspeed` and 0), the frames into `frames`. The default
+    /// takes `stage_kinematics` state by state; an aircraft may read its states' fields directly
+    /// (the same values). Inlined into the stage's halves (formation/isa.rs).
+    #[inline(always)]
+    fn stage_block(
+        &self,
+        xs: &[Self::State],
+        wind: &Wind,
+        frames: &mut [Self::Frame],
+        target: (f64, f64),
+        pad_airspeed: f64,
+    ) -> ((F64x4, F64x4), Flight<F64x4>) {
+        let mut kin = [Kinematics::default(); LANES];
+        for ((x, k), f) in xs.iter().zip(kin.iter_mut()).zip(frames.iter_mut()) {
+            (*k, *f) = self.stage_kinematics(x, wind);
+        }
+        let n = xs.len();
+        let relative = (gather!(n, 1.0, |k| kin[k].north - target.0), gather!(n, 0.0, |k| kin[k].east - target.1));
+        let flight = Flight {
+            horizontal_airspeed: gather!(n, pad_airspeed, |k| kin[k].horizontal_airspeed),
+            course: gather!(n, 0.0, |k| kin[k].course),
+        };
+        (relative, flight)
     }
 
     /// `derivative` given the frame `stage_kinematics` computed for `x` (the same value).

@@ -8,7 +8,7 @@
 
 use super::workspace::{Geometry, Workspace};
 use super::{Formation, FormationState};
-use crate::model::aircraft::{Aircraft, GustNoise, Kinematics};
+use crate::model::aircraft::{Aircraft, GustNoise};
 use crate::model::guidance::{Flight, orbit_commands_in};
 use crate::model::integrator::rk4_step_in_place;
 use crate::model::lanes::{F64x4, LANES, Real};
@@ -65,18 +65,9 @@ impl<A: Aircraft> Formation<A> {
         let Positions { xs, flights, frames, angles } = range;
         let blocks = xs.chunks(LANES).zip(flights.iter_mut()).zip(frames.chunks_mut(LANES)).zip(angles.iter_mut());
         for (((xs, flight), frames), block) in blocks {
-            let mut kin = [Kinematics::default(); LANES];
-            for ((x, k), f) in xs.iter().zip(kin.iter_mut()).zip(frames.iter_mut()) {
-                (*k, *f) = self.aircraft.stage_kinematics(x, wind);
-            }
-            let n = xs.len();
-            *flight = Flight {
-                horizontal_airspeed: gather!(n, self.params.v0, |k| kin[k].horizontal_airspeed),
-                course: gather!(n, 0.0, |k| kin[k].course),
-            };
-            let dn = gather!(n, 1.0, |k| kin[k].north - target.0);
-            let de = gather!(n, 0.0, |k| kin[k].east - target.1);
-            *block = orbit_position_of((dn, de));
+            let relative;
+            (relative, *flight) = self.aircraft.stage_block(xs, wind, frames, target, self.params.v0);
+            *block = orbit_position_of(relative);
         }
     }
 
