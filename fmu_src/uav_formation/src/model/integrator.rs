@@ -26,10 +26,7 @@ pub trait StateVector: Clone {
 /// `out = x + h rate` element by element (over the numbers where the state has them).
 pub fn set_scaled_slice<T: StateVector>(out: &mut [T], x: &[T], h: f64, rate: &[T]) {
     if let (Some(xs), Some(rs), Some(os)) = (T::numbers(x), T::numbers(rate), T::numbers_mut(out)) {
-        for ((o, x), r) in os.iter_mut().zip(xs).zip(rs) {
-            *o = x + h * r;
-        }
-        return;
+        return numbers::set_scaled(os, xs, h, rs);
     }
     for ((o, x), r) in out.iter_mut().zip(x).zip(rate) {
         *o = x.add_scaled(h, r);
@@ -41,10 +38,7 @@ pub fn set_scaled_slice<T: StateVector>(out: &mut [T], x: &[T], h: f64, rate: &[
 pub fn add_scaled4_slice<T: StateVector>(x: &mut [T], [(h1, k1), (h2, k2), (h3, k3), (h4, k4)]: [(f64, &[T]); 4]) {
     let numbers = (T::numbers(k1), T::numbers(k2), T::numbers(k3), T::numbers(k4));
     if let ((Some(a), Some(b), Some(c), Some(d)), Some(xs)) = (numbers, T::numbers_mut(x)) {
-        for ((((x, a), b), c), d) in xs.iter_mut().zip(a).zip(b).zip(c).zip(d) {
-            *x = (((*x + h1 * a) + h2 * b) + h3 * c) + h4 * d;
-        }
-        return;
+        return numbers::add_scaled4(xs, [(h1, a), (h2, b), (h3, c), (h4, d)]);
     }
     for ((((x, a), b), c), d) in x.iter_mut().zip(k1).zip(k2).zip(k3).zip(k4) {
         *x = x.add_scaled(h1, a).add_scaled(h2, b).add_scaled(h3, c).add_scaled(h4, d);
@@ -61,6 +55,58 @@ impl<T: StateVector> StateVector for Vec<T> {
     fn add_scaled(&self, h: f64, rate: &Self) -> Self {
         debug_assert_eq!(self.len(), rate.len());
         self.iter().zip(rate).map(|(x, r)| x.add_scaled(h, r)).collect()
+    }
+}
+
+/// The combinations over slices of numbers, compiled for the build's baseline and, on an x86-64
+/// CPU that has it, for AVX2 (four numbers per instruction; plain IEEE operations, no fused
+/// multiply-add, so both give the same bits), chosen when called, as the stage's halves are
+/// (`formation/isa.rs`).
+mod numbers {
+    #[inline(always)]
+    pub(super) fn set_scaled_in(out: &mut [f64], x: &[f64], h: f64, r: &[f64]) {
+        for ((o, x), r) in out.iter_mut().zip(x).zip(r) {
+            *o = x + h * r;
+        }
+    }
+
+    #[inline(always)]
+    pub(super) fn add_scaled4_in(x: &mut [f64], [(h1, a), (h2, b), (h3, c), (h4, d)]: [(f64, &[f64]); 4]) {
+        for ((((x, a), b), c), d) in x.iter_mut().zip(a).zip(b).zip(c).zip(d) {
+            *x = (((*x + h1 * a) + h2 * b) + h3 * c) + h4 * d;
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn set_scaled_avx2(out: &mut [f64], x: &[f64], h: f64, r: &[f64]) {
+        set_scaled_in(out, x, h, r)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn add_scaled4_avx2(x: &mut [f64], terms: [(f64, &[f64]); 4]) {
+        add_scaled4_in(x, terms)
+    }
+
+    /// `out = x + h r`, number by number.
+    pub(super) fn set_scaled(out: &mut [f64], x: &[f64], h: f64, r: &[f64]) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: `set_scaled_avx2` needs AVX2, which the CPU has (checked just above).
+            return unsafe { set_scaled_avx2(out, x, h, r) };
+        }
+        set_scaled_in(out, x, h, r)
+    }
+
+    /// `x = (((x + h1 a) + h2 b) + h3 c) + h4 d`, number by number.
+    pub(super) fn add_scaled4(x: &mut [f64], terms: [(f64, &[f64]); 4]) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: `add_scaled4_avx2` needs AVX2, which the CPU has (checked just above).
+            return unsafe { add_scaled4_avx2(x, terms) };
+        }
+        add_scaled4_in(x, terms)
     }
 }
 
@@ -137,6 +183,33 @@ pub fn rk4_step_in_place<S: StateBuffer>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The combinations over numbers give the baseline's bits in the version this CPU runs (AVX2
+    /// where it has it), over lengths that are not multiples of the vector width.
+    #[test]
+    fn combinations_over_numbers_give_the_baseline_bits() {
+        let v = |seed: f64, n: usize| -> Vec<f64> {
+            (0..n).map(|i| (seed * (i as f64 + 0.5)).sin() * 1e3f64.powf((i % 5) as f64 - 2.0)).collect()
+        };
+        for n in [0, 1, 3, 4, 5, 17, 64] {
+            let (x, a, b, c, d) = (v(0.3, n), v(1.7, n), v(-2.1, n), v(0.9, n), v(3.3, n));
+            let (mut fast, mut base) = (vec![0.0; n], vec![0.0; n]);
+            numbers::set_scaled(&mut fast, &x, 0.005, &a);
+            numbers::set_scaled_in(&mut base, &x, 0.005, &a);
+            assert_eq!(
+                fast.iter().map(|f| f.to_bits()).collect::<Vec<_>>(),
+                base.iter().map(|f| f.to_bits()).collect::<Vec<_>>()
+            );
+            let terms = [(0.01 / 6.0, &a[..]), (0.01 / 3.0, &b[..]), (0.01 / 3.0, &c[..]), (0.01 / 6.0, &d[..])];
+            let (mut fast, mut base) = (x.clone(), x.clone());
+            numbers::add_scaled4(&mut fast, terms);
+            numbers::add_scaled4_in(&mut base, terms);
+            assert_eq!(
+                fast.iter().map(|f| f.to_bits()).collect::<Vec<_>>(),
+                base.iter().map(|f| f.to_bits()).collect::<Vec<_>>()
+            );
+        }
+    }
 
     /// Global error of RK4 on x' = -x over [0, 1] falls as h^4: halving h divides it by ~16.
     #[test]
