@@ -181,7 +181,11 @@ macro_rules! each_lane {
 macro_rules! gather {
     ($n:expr, $pad:expr, |$k:ident| $e:expr) => {{
         let (n, pad): (usize, f64) = ($n, $pad);
-        $crate::model::lanes::F64x4($crate::each_lane!(|$k| if $k < n { $e } else { pad }))
+        match n == $crate::model::lanes::LANES {
+            // A full block (all but the last): no lane to pad, no test per lane.
+            true => $crate::model::lanes::F64x4($crate::each_lane!(|$k| $e)),
+            false => $crate::model::lanes::F64x4($crate::each_lane!(|$k| if $k < n { $e } else { pad })),
+        }
     }};
 }
 
