@@ -483,8 +483,8 @@ fn a_stage_splits_into_eight_ranges_per_thread_of_at_least_256_uavs() {
 /// The stage evaluates four UAVs at a time in lanes (stage.rs; `lanes::Real`); the outputs and
 /// this test take the same equations one UAV at a time (`coordination`, `commands`,
 /// `Aircraft::derivative`, `phase::orbit_position`). They perform the same operations, so the
-/// rates must be the same bits, lane by lane: 15 UAVs (three blocks of four and a short one of three),
-/// one of them lost, adaptation on with either sigmoid, wind and a moving target, chain and ring,
+/// rates must be the same bits, lane by lane: 15 UAVs (three blocks of four and a short one of three)
+/// and 8 in a ring, one of them lost, adaptation on with either sigmoid, wind and a moving target, chain and ring,
 /// both orbit directions; the 6-DOF (steering by course) too. A lane that read another UAV's
 /// quantity, or a pad that reached a result, would differ.
 #[test]
@@ -492,14 +492,14 @@ fn the_stage_in_lanes_is_the_scalar_derivative_bit_for_bit() {
     use crate::model::params::{Sigmoid, Topology};
     use crate::model::phase::{adaptation_rate, orbit_position};
     use crate::model::simulation::Simulation;
-    fn check<A: Aircraft>(f: &Formation<A>, label: &str) {
+    fn check<A: Aircraft>(f: &Formation<A>, label: &str, shifted: &[(bool, bool)]) {
         assert!(f.status.iter().any(|s| !s.linked), "{label}: the lost UAV's neighbours are re-linked around it");
-        // Blocks whose neighbours are all the next UAVs (1-4) or all the previous ones (9-12),
-        // which the stage reads as shifted blocks, and blocks it reads lane by lane (5-8, around
-        // the lost UAV 6, and the short block 13-15).
+        // Which blocks the stage reads as shifted blocks (successors, predecessors) and which lane
+        // by lane: both kinds occur, and the shifts that cross from the last block to the first.
         let links = &f.neighbours;
-        assert!(links.block(0).succ_is_next && links.block(2).pred_is_previous, "{label}");
-        assert!(!links.block(1).succ_is_next && !links.block(3).pred_is_previous, "{label}");
+        let kinds: Vec<(bool, bool)> =
+            (0..shifted.len()).map(|b| (links.block(b).succ_is_next, links.block(b).pred_is_previous)).collect();
+        assert_eq!(kinds, shifted, "{label}: blocks read shifted (successors, predecessors)");
         let x = f.state();
         let mut geometry = Geometry::default();
         let mut rate = FormationState::default();
@@ -552,10 +552,18 @@ fn the_stage_in_lanes_is_the_scalar_derivative_bit_for_bit() {
         target_velocity_east: -0.75,
         wind: Wind { north: -2.0, east: 1.25, down: 0.1 },
     };
-    for (model, topology, sigmoid, direction) in [
-        (UavModelKind::Kinematic, Topology::Chain, Sigmoid::Atan, 1),
-        (UavModelKind::Kinematic, Topology::Ring, Sigmoid::Tanh, -1),
-        (UavModelKind::SixDof, Topology::Chain, Sigmoid::Atan, -1),
+    // 15 UAVs, UAV 6 lost: blocks 1-4 and 9-12 shifted both ways, 5-8 (around the loss) lane by
+    // lane, the short block 13-15 shifted (its pad has no neighbours); in the ring UAV 1's
+    // predecessor is 15 and 15's successor 1, not the lanes the shift crosses to (16 and 17):
+    // lane by lane. 8 UAVs in a ring, UAV 4 lost: the shifts from the last block to the first
+    // (8 -> 1, 1 <- 8) carry present neighbours.
+    let chain15 = [(true, true), (false, false), (true, true), (true, true)];
+    let ring15 = [(true, false), (false, false), (true, true), (false, true)];
+    for (model, topology, sigmoid, direction, uavs, lost_uav, shifted) in [
+        (UavModelKind::Kinematic, Topology::Chain, Sigmoid::Atan, 1, 15, 6, &chain15[..]),
+        (UavModelKind::Kinematic, Topology::Ring, Sigmoid::Tanh, -1, 15, 6, &ring15[..]),
+        (UavModelKind::Kinematic, Topology::Ring, Sigmoid::Atan, 1, 8, 4, &[(false, true), (true, false)][..]),
+        (UavModelKind::SixDof, Topology::Chain, Sigmoid::Atan, -1, 15, 6, &chain15[..]),
     ] {
         let p = FormationParams {
             uav_model: model,
@@ -564,18 +572,18 @@ fn the_stage_in_lanes_is_the_scalar_derivative_bit_for_bit() {
             a_s: if sigmoid == Sigmoid::Tanh { 1.0 } else { std::f64::consts::FRAC_2_PI },
             orbit_direction: direction,
             adaptation: AdaptationMode::Always,
-            lost_uav: 6,
+            lost_uav,
             loss_time: 0.25,
-            ..FormationParams::defaults(15)
+            ..FormationParams::defaults(uavs)
         };
         let mut sim = Simulation::new(p, env, 0.0).expect("builds");
         for t in [0.5, 0.55] {
             sim.advance(t, env); // past the loss and into a step, off the communication grid
         }
-        let label = format!("{model:?} {topology:?} {sigmoid:?} direction {direction}");
+        let label = format!("{model:?} {topology:?} {sigmoid:?} direction {direction}, {uavs} UAVs");
         match &sim {
-            Simulation::Kinematic(f) => check(f, &label),
-            Simulation::SixDof(f) => check(f, &label),
+            Simulation::Kinematic(f) => check(f, &label, shifted),
+            Simulation::SixDof(f) => check(f, &label, shifted),
         }
     }
 }

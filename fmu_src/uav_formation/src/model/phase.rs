@@ -60,17 +60,21 @@ impl OrbitBlocks<'_> {
         self.0[i / LANES].phi.lane(i % LANES)
     }
 
-    /// The orbit angles of UAVs `LANES b + 1 ..= LANES b + LANES` (block b+1 exists).
+    /// The orbit angles of UAVs `LANES b + 1 ..= LANES b + LANES`, the last block followed by
+    /// the first (`NeighbourLanes::succ_is_next`).
     #[inline(always)]
     pub fn phi_after(self, b: usize) -> F64x4 {
-        let (this, next) = (self.0[b].phi.0, self.0[b + 1].phi.0);
+        let next = if b + 1 == self.0.len() { 0 } else { b + 1 };
+        let (this, next) = (self.0[b].phi.0, self.0[next].phi.0);
         F64x4([this[1], this[2], this[3], next[0]])
     }
 
-    /// The orbit angles of UAVs `LANES b - 1 .. LANES b + LANES - 1` (b >= 1).
+    /// The orbit angles of UAVs `LANES b - 1 .. LANES b + LANES - 1`, the first block preceded by
+    /// the last (`NeighbourLanes::pred_is_previous`).
     #[inline(always)]
     pub fn phi_before(self, b: usize) -> F64x4 {
-        let (previous, this) = (self.0[b - 1].phi.0, self.0[b].phi.0);
+        let previous = if b == 0 { self.0.len() - 1 } else { b - 1 };
+        let (previous, this) = (self.0[previous].phi.0, self.0[b].phi.0);
         F64x4([previous[3], this[0], this[1], this[2]])
     }
 

@@ -53,27 +53,37 @@ pub struct NeighbourLanes {
     pub pred: [usize; LANES],
     pub has_succ: M64x4,
     pub has_pred: M64x4,
-    /// Every lane's successor is the next agent (`succ[k] = LANES b + k + 1`): the common case,
-    /// which the stage reads as a shift of the blocks instead of lane by lane.
+    /// Every lane that has a successor has the next agent (`succ[k] = LANES b + k + 1`; for the
+    /// last block's last lane, agent 0, a ring's closing link): the common case, which the stage
+    /// reads as a shift of the blocks instead of lane by lane (a lane without a successor reads
+    /// whatever the shift gives, which its mask discards).
     pub succ_is_next: bool,
-    /// Every lane's predecessor is the previous agent (`pred[k] = LANES b + k - 1`).
+    /// Every lane that has a predecessor has the previous agent (`pred[k] = LANES b + k - 1`;
+    /// for block 0's lane 0, the last block's last lane).
     pub pred_is_previous: bool,
 }
 
 impl From<Vec<Neighbours>> for Links {
     fn from(agents: Vec<Neighbours>) -> Self {
-        let blocks = (0..agents.len().div_ceil(LANES))
+        let count = agents.len().div_ceil(LANES);
+        let blocks = (0..count)
             .map(|b| {
                 let at = |k: usize| agents.get(LANES * b + k).copied().unwrap_or_default();
                 let lanes: [Neighbours; LANES] = each_lane!(|k| at(k));
                 let own = |k: usize| LANES * b + k;
+                // The agents a shift of the blocks gives lane k (`OrbitBlocks::phi_after` and
+                // `phi_before`): the next and the previous lane, across into the neighbouring
+                // block, and from the last block round to the first.
+                let (next, previous) = ((b + 1) % count, (b + count - 1) % count);
+                let after = |k: usize| if k + 1 < LANES { own(k) + 1 } else { LANES * next };
+                let before = |k: usize| if k > 0 { own(k) - 1 } else { LANES * previous + LANES - 1 };
                 NeighbourLanes {
                     succ: each_lane!(|k| lanes[k].succ.unwrap_or(own(k))),
                     pred: each_lane!(|k| lanes[k].pred.unwrap_or(own(k))),
                     has_succ: mask!(|k| lanes[k].succ.is_some()),
                     has_pred: mask!(|k| lanes[k].pred.is_some()),
-                    succ_is_next: lanes.iter().enumerate().all(|(k, nb)| nb.succ == Some(own(k) + 1)),
-                    pred_is_previous: lanes.iter().enumerate().all(|(k, nb)| nb.pred.is_some_and(|j| j + 1 == own(k))),
+                    succ_is_next: lanes.iter().enumerate().all(|(k, nb)| nb.succ.is_none_or(|j| j == after(k))),
+                    pred_is_previous: lanes.iter().enumerate().all(|(k, nb)| nb.pred.is_none_or(|j| j == before(k))),
                 }
             })
             .collect();
@@ -148,15 +158,22 @@ mod tests {
                 assert_eq!((lanes.has_succ.lane(k), lanes.has_pred.lane(k)), (nb.succ.is_some(), nb.pred.is_some()));
                 assert_eq!((lanes.succ[k], lanes.pred[k]), (nb.succ.unwrap_or(i), nb.pred.unwrap_or(i)), "agent {i}");
             }
-            assert!(!links.block(0).pred_is_previous && !links.block(0).succ_is_next, "{topology:?}: 1 -> 3");
-            assert!(!links.block(1).pred_is_previous && !links.block(1).succ_is_next);
+            // Which blocks a shift reads (successors, predecessors): a lane without that
+            // neighbour does not count, and the shift goes on from the last block to the first.
+            let ring = topology == Topology::Ring;
+            let shifted = |links: &Links| -> Vec<(bool, bool)> {
+                links.blocks.iter().map(|b| (b.succ_is_next, b.pred_is_previous)).collect()
+            };
+            // 1 -> 3 (2 is no member); in the ring 5 -> 0, not the 6 a shift gives; 0's
+            // predecessor 5 is not lane 7 either.
+            assert_eq!(shifted(&links), [(false, false), (!ring, true)], "{topology:?}");
+            // Nine in a row: the chain's ends have no neighbour beyond; the ring's 8 -> 0 and
+            // 0 <- 8 are not the lanes a shift gives (9, and 11 of the last block).
             let full = Links::from(neighbours(topology, &[true; 9]));
-            assert!(full.block(1).succ_is_next && full.block(1).pred_is_previous, "{topology:?}: 4..8 in a row");
-            assert!(
-                !full.block(0).pred_is_previous && full.block(0).succ_is_next,
-                "{topology:?}: 0 has no predecessor 0 - 1"
-            );
-            assert!(!full.block(2).succ_is_next, "{topology:?}: 8 is the last");
+            assert_eq!(shifted(&full), [(true, !ring), (true, true), (!ring, true)], "{topology:?}: 9");
+            // Eight: the ring's closing link is the shift from the last block to the first.
+            let eight = Links::from(neighbours(topology, &[true; 8]));
+            assert_eq!(shifted(&eight), [(true, true), (true, true)], "{topology:?}: 8");
             // 4 -> 5; 5 -> nothing (chain) or 0 (ring); 6 is no member; lane 7 is past the end.
             let closing = if topology == Topology::Ring { 0 } else { 5 };
             assert_eq!(links.block(1).succ, [5, closing, 6, 7], "{topology:?}");

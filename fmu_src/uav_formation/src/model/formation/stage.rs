@@ -194,7 +194,9 @@ impl<A: Aircraft> Formation<A> {
         if rate.aircraft.len() != n {
             rate.aircraft.clone_from(&x.aircraft); // sized once; every element is overwritten
         }
-        rate.copies.resize(n, DesiredCopies { next: 0.0, prev: 0.0 });
+        if rate.copies.len() != n {
+            rate.copies.resize(n, DesiredCopies { next: 0.0, prev: 0.0 });
+        }
         let Geometry { flights, frames, angles, .. } = geometry;
         let range = Range {
             lo: 0,

@@ -50,8 +50,13 @@ impl<F> Default for Geometry<F> {
 }
 
 impl<F: Copy + Default> Geometry<F> {
-    /// Sized for `n` UAVs (no allocation when it already is).
+    /// Sized for `n` UAVs (no allocation when it already is; three comparisons, as every stage
+    /// asks).
     pub(super) fn size(&mut self, n: usize) {
+        let blocks = n.div_ceil(LANES);
+        if (self.frames.len(), self.flights.len(), self.angles.len()) == (n, blocks, blocks) {
+            return;
+        }
         self.flights.resize(n.div_ceil(LANES), Flight::default());
         self.frames.resize(n, F::default());
         self.angles.resize(n.div_ceil(LANES), OrbitPosition::default());
