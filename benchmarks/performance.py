@@ -12,9 +12,12 @@ One run of this script measures, side by side on the same machine:
   end with the same bits;
 - a 900 s kinematic 4-UAV run three ways: the bare doStep loop, one point of examples/sweep.py
   (the Dask sweep's task) and fmpy's simulate_fmu;
-- with --callgrind, valgrind's instruction counts per UAV-step at N = 64 (the C loop
+- with --callgrind, valgrind's instruction counts per UAV-step at every N (the C loop
   `step_loop.c` with STEPS doSteps minus the same with 0: instantiation and initialization
-  cancel), which are repeatable where wall times on a shared machine are not;
+  cancel, and so does the loop's own per-call cost, which is a few instructions: what is left
+  is the cost inside fmi2DoStep), which are repeatable where wall times on a shared machine are
+  not; N = 64 is the per-UAV figure of the goals (the per-call overhead amortized), and the
+  largest over the smallest count across the sizes is the per-UAV cost's flatness;
 - with --baseline DIR, the same loops for FMUs of another build (DIR/UavFormation_<N>.fmu), e.g.
   of an older commit, in the same run.
 
@@ -57,6 +60,8 @@ INTERNAL = 10  # RK4 steps per doStep (step_size 0.01 s)
 # Internal RK4 steps per timed run and size: long enough to time, short enough for N = 10,000.
 TARGET_UAV_STEPS = {"kinematic": 4_000_000, "six_dof": 600_000}
 NUMPY_UAV_STEPS = 20_000  # NumPy: at least 10 RK4 steps
+# doSteps under callgrind at N = 64 per aircraft model (other sizes: as many UAV-steps).
+CALLGRIND_STEPS_AT_64 = {"kinematic": 100, "six_dof": 20}
 
 
 def build(n: int, rebuild: bool) -> Path:
@@ -242,12 +247,17 @@ def main():
     sweep_times = sweep_overhead(ROOT / "target" / "fmu" / "UavFormation.fmu", args.repeat)
     threads = threads_speedup(fmus[max(args.sizes)], args.repeat)
     instructions = {}
+    per_size = {}  # (model, N): instructions per UAV-step
     if args.callgrind:
         fmu64 = fmus.get(64) or build(64, args.rebuild)
-        for model, steps in (("kinematic", 100), ("six_dof", 20)):
+        for model, steps in CALLGRIND_STEPS_AT_64.items():
             instructions[model] = callgrind(fmu64, model, steps)
             if args.baseline:
                 instructions[f"baseline_{model}"] = callgrind(args.baseline / "UavFormation_64.fmu", model, steps)
+            for n in args.sizes:
+                # The same UAV-steps as at N = 64 (at least one doStep).
+                per_size[model, n] = instructions[model] if n == 64 else callgrind(
+                    fmus[n], model, max(1, steps * 64 // n))
     print()
     print(f"machine: {os.uname().machine}, {os.cpu_count()} cores, {platform_cpu()}")
     print("ns per UAV and internal RK4 step (median of %d), fmpy FMU2Slave doStep loop:" % args.repeat)
@@ -266,6 +276,12 @@ def main():
           f"({point / bare:.2f}x), fmpy simulate_fmu {full:.3f} s ({full / bare:.2f}x)")
     for k, v in instructions.items():
         print(f"callgrind, N = 64, {k}: {v:.0f} instructions per UAV-step")
+    for model in CALLGRIND_STEPS_AT_64:
+        counts = [per_size[model, n] for n in args.sizes if (model, n) in per_size]
+        if counts:
+            print(f"callgrind, {model}, inside fmi2DoStep per UAV-step at N = "
+                  + " / ".join(str(n) for n in args.sizes) + ": " + " / ".join(f"{c:.0f}" for c in counts)
+                  + f" (largest / smallest {max(counts) / min(counts):.2f}x)")
     with open(BENCH / "performance.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=["N", *keys])
         w.writeheader()

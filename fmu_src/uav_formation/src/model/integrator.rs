@@ -63,17 +63,40 @@ impl<T: StateVector> StateVector for Vec<T> {
 /// multiply-add, so both give the same bits), chosen when called, as the stage's halves are
 /// (`formation/isa.rs`).
 mod numbers {
+    /// Numbers per pass of the loops below: one AVX2 register. In passes of four and then one by
+    /// one, so that the short slices of a small formation (20 numbers for 4 kinematic UAVs) do not
+    /// pay for the compiler's wider unrolled loop and its long remainder.
+    const WIDTH: usize = 4;
+
     #[inline(always)]
     pub(super) fn set_scaled_in(out: &mut [f64], x: &[f64], h: f64, r: &[f64]) {
-        for ((o, x), r) in out.iter_mut().zip(x).zip(r) {
+        let n = out.len().min(x.len()).min(r.len());
+        let (out, x, r) = (&mut out[..n], &x[..n], &r[..n]);
+        let wide = out.chunks_exact_mut(WIDTH).zip(x.chunks_exact(WIDTH)).zip(r.chunks_exact(WIDTH));
+        for ((o, x), r) in wide {
+            for k in 0..WIDTH {
+                o[k] = x[k] + h * r[k];
+            }
+        }
+        let rest = n - n % WIDTH;
+        for ((o, x), r) in out[rest..].iter_mut().zip(&x[rest..]).zip(&r[rest..]) {
             *o = x + h * r;
         }
     }
 
     #[inline(always)]
     pub(super) fn add_scaled4_in(x: &mut [f64], [(h1, a), (h2, b), (h3, c), (h4, d)]: [(f64, &[f64]); 4]) {
-        for ((((x, a), b), c), d) in x.iter_mut().zip(a).zip(b).zip(c).zip(d) {
-            *x = (((*x + h1 * a) + h2 * b) + h3 * c) + h4 * d;
+        let n = x.len().min(a.len()).min(b.len()).min(c.len()).min(d.len());
+        let (x, a, b, c, d) = (&mut x[..n], &a[..n], &b[..n], &c[..n], &d[..n]);
+        let one = |x: &mut f64, a: f64, b: f64, c: f64, d: f64| *x = (((*x + h1 * a) + h2 * b) + h3 * c) + h4 * d;
+        let wide = x.chunks_exact_mut(WIDTH).zip(a.chunks_exact(WIDTH)).zip(b.chunks_exact(WIDTH));
+        for (((x, a), b), (c, d)) in wide.zip(c.chunks_exact(WIDTH).zip(d.chunks_exact(WIDTH))) {
+            for k in 0..WIDTH {
+                one(&mut x[k], a[k], b[k], c[k], d[k]);
+            }
+        }
+        for k in n - n % WIDTH..n {
+            one(&mut x[k], a[k], b[k], c[k], d[k]);
         }
     }
 
