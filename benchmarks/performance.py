@@ -7,7 +7,8 @@ One run of this script measures, side by side on the same machine:
 - `numpy_formation.py`, the same kinematic equations as whole-array NumPy, the same RK4 steps;
 - the per-call floors: MovingTarget standing still (the same FMI layer with a model that does
   nothing per step) and `floor_fmu.c`, a C library whose doStep only advances its time (fmpy's
-  own cost per call);
+  own cost per call), and from it the cost inside fmi2DoStep per UAV-step at every N (the loop's
+  time less the floor's per call) with its largest over smallest (the flatness goal);
 - the kinematic loop at the largest N with `threads` = 1 and 0 (one per core), and whether both
   end with the same bits;
 - a 900 s kinematic 4-UAV run three ways: the bare doStep loop, one point of examples/sweep.py
@@ -266,6 +267,13 @@ def main():
     for row in rows:
         print(f"{row['N']:>6} " + " ".join(f"{row[k]:>18.1f}" for k in keys))
     print(f"per doStep call: MovingTarget (standing; the FMI layer) {layer_ns:.0f} ns, C floor FMU {floor_ns:.0f} ns")
+    # Inside fmi2DoStep: the loop's time less fmpy's own cost per call (the C floor's), spread
+    # over the call's UAV-steps.
+    for model in ("kinematic", "six_dof"):
+        inside = [row[f"fmu_{model}"] - floor_ns / (INTERNAL * row["N"]) for row in rows]
+        print(f"{model}, inside fmi2DoStep (the loop less the C floor's call) per UAV-step at N = "
+              + " / ".join(str(row["N"]) for row in rows) + ": " + " / ".join(f"{v:.1f}" for v in inside)
+              + f" ns (largest / smallest {max(inside) / min(inside):.2f}x)")
     one, all_cores, ratio, same = threads
     print(f"N = {max(args.sizes)}, kinematic: threads = 1 {one:.1f} ns, threads = 0 ({os.cpu_count()} cores) "
           f"{all_cores:.1f} ns per UAV-step (medians): {one / all_cores:.2f}x, median of the rounds' ratios "
