@@ -483,9 +483,9 @@ fn a_stage_splits_into_eight_ranges_per_thread_of_at_least_256_uavs() {
 /// The stage evaluates four UAVs at a time in lanes (stage.rs; `lanes::Real`); the outputs and
 /// this test take the same equations one UAV at a time (`coordination`, `commands`,
 /// `Aircraft::derivative`, `phase::orbit_position`). They perform the same operations, so the
-/// rates must be the same bits, lane by lane: 15 UAVs (three blocks of four and a short one of three)
-/// and 8 in a ring, one of them lost, adaptation on with either sigmoid, wind and a moving target, chain and ring,
-/// both orbit directions; the 6-DOF (steering by course) too. A lane that read another UAV's
+/// rates must be the same bits, lane by lane: 15 UAVs (three blocks of four and a short one of
+/// three) and 8 in a ring, one of them lost, adaptation on with either sigmoid, wind and a moving
+/// target, chain and ring, both orbit directions; the 6-DOF (steering by course) too. A lane that read another UAV's
 /// quantity, or a pad that reached a result, would differ.
 #[test]
 fn the_stage_in_lanes_is_the_scalar_derivative_bit_for_bit() {
@@ -554,8 +554,7 @@ fn the_stage_in_lanes_is_the_scalar_derivative_bit_for_bit() {
     };
     // 15 UAVs, UAV 6 lost: blocks 1-4 and 9-12 shifted both ways, 5-8 (around the loss) lane by
     // lane, the short block 13-15 shifted (its pad has no neighbours); in the ring UAV 1's
-    // predecessor is 15 and 15's successor 1, not the lanes the shift crosses to (16 and 17):
-    // lane by lane. 8 UAVs in a ring, UAV 4 lost: the shifts from the last block to the first
+    // predecessor is 15 and 15's successor 1, where the shifts give the pad 16: lane by lane. 8 UAVs in a ring, UAV 4 lost: the shifts from the last block to the first
     // (8 -> 1, 1 <- 8) carry present neighbours.
     let chain15 = [(true, true), (false, false), (true, true), (true, true)];
     let ring15 = [(true, false), (false, false), (true, true), (false, true)];

@@ -57,9 +57,9 @@ impl<F: Copy + Default> Geometry<F> {
         if (self.frames.len(), self.flights.len(), self.angles.len()) == (n, blocks, blocks) {
             return;
         }
-        self.flights.resize(n.div_ceil(LANES), Flight::default());
+        self.flights.resize(blocks, Flight::default());
         self.frames.resize(n, F::default());
-        self.angles.resize(n.div_ceil(LANES), OrbitPosition::default());
+        self.angles.resize(blocks, OrbitPosition::default());
     }
 }
 
