@@ -207,30 +207,30 @@ pub fn rk4_step_in_place<S: StateBuffer>(
 mod tests {
     use super::*;
 
-    /// The combinations over numbers give the baseline's bits in the version this CPU runs (AVX2
-    /// where it has it), over lengths that are not multiples of the vector width.
+    /// The combinations over numbers are `x + h r` and the step's end number by number, in the
+    /// version this CPU runs (AVX2 where it has it) and in the baseline's, the same bits, over
+    /// every length up to three passes of four and beyond: passes and remainder both, each
+    /// element written once from its own numbers.
     #[test]
     fn combinations_over_numbers_give_the_baseline_bits() {
         let v = |seed: f64, n: usize| -> Vec<f64> {
             (0..n).map(|i| (seed * (i as f64 + 0.5)).sin() * 1e3f64.powf((i % 5) as f64 - 2.0)).collect()
         };
-        for n in [0, 1, 3, 4, 5, 17, 64] {
+        let bits = |v: &[f64]| v.iter().map(|f| f.to_bits()).collect::<Vec<_>>();
+        for n in (0..=13).chain([17, 64]) {
             let (x, a, b, c, d) = (v(0.3, n), v(1.7, n), v(-2.1, n), v(0.9, n), v(3.3, n));
-            let (mut fast, mut base) = (vec![0.0; n], vec![0.0; n]);
+            let want: Vec<f64> = (0..n).map(|i| x[i] + 0.005 * a[i]).collect();
+            let (mut fast, mut base) = (vec![f64::NAN; n], vec![f64::NAN; n]);
             numbers::set_scaled(&mut fast, &x, 0.005, &a);
             numbers::set_scaled_in(&mut base, &x, 0.005, &a);
-            assert_eq!(
-                fast.iter().map(|f| f.to_bits()).collect::<Vec<_>>(),
-                base.iter().map(|f| f.to_bits()).collect::<Vec<_>>()
-            );
-            let terms = [(0.01 / 6.0, &a[..]), (0.01 / 3.0, &b[..]), (0.01 / 3.0, &c[..]), (0.01 / 6.0, &d[..])];
+            assert_eq!((bits(&fast), bits(&base)), (bits(&want), bits(&want)), "x + h r, {n} numbers");
+            let (h1, h2) = (0.01 / 6.0, 0.01 / 3.0);
+            let terms = [(h1, &a[..]), (h2, &b[..]), (h2, &c[..]), (h1, &d[..])];
+            let want: Vec<f64> = (0..n).map(|i| (((x[i] + h1 * a[i]) + h2 * b[i]) + h2 * c[i]) + h1 * d[i]).collect();
             let (mut fast, mut base) = (x.clone(), x.clone());
             numbers::add_scaled4(&mut fast, terms);
             numbers::add_scaled4_in(&mut base, terms);
-            assert_eq!(
-                fast.iter().map(|f| f.to_bits()).collect::<Vec<_>>(),
-                base.iter().map(|f| f.to_bits()).collect::<Vec<_>>()
-            );
+            assert_eq!((bits(&fast), bits(&base)), (bits(&want), bits(&want)), "the step's end, {n} numbers");
         }
     }
 
