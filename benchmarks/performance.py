@@ -5,6 +5,9 @@ One run of this script measures, side by side on the same machine:
 - the FMU's doStep loop through fmpy's FMU2Slave (0.1 s communication steps, 10 internal RK4
   steps each) for the kinematic and the 6-DOF aircraft at N = 4, 64, 1024 and 10,000;
 - `numpy_formation.py`, the same kinematic equations as whole-array NumPy, the same RK4 steps;
+  the ratio NumPy / FMU twice: of the two medians, and as the median of the ratios of rounds
+  that run each once, one after the other (`speedup_alternated`: a drift of the machine's
+  speed between the FMU's five runs and NumPy's does not enter it);
 - the per-call floors: MovingTarget standing still (the same FMI layer with a model that does
   nothing per step) and `floor_fmu.c`, a C library whose doStep only advances its time (fmpy's
   own cost per call), and from it the cost inside fmi2DoStep per UAV-step at every N (the loop's
@@ -161,6 +164,26 @@ def numpy_ns_per_uav_step(fmu, n, rk4_steps, repeat):
     return statistics.median(runs), runs
 
 
+def numpy_against_fmu(fmu, n, repeat):
+    """The kinematic FMU's doStep loop and NumPy at N = n, one timed run of each per round,
+    `repeat` rounds (after a warm-up of each), so that a drift of this machine's speed hits both
+    alike: the median of the rounds' ratios NumPy / FMU (ns per UAV-step)."""
+    loop = fmu_loop(fmu, "kinematic")
+    steps = max(1, TARGET_UAV_STEPS["kinematic"] // (INTERNAL * n))
+    rk4_steps = max(10, NUMPY_UAV_STEPS // n)
+    f = NumpyFormation(str(fmu))
+    loop.run(max(1, steps // 10))
+    f.advance(max(1, rk4_steps // 10))
+    ratios = []
+    for _ in range(repeat):
+        fmu_ns = loop.run(steps) / (steps * INTERNAL * n) * 1e9
+        t0 = time.perf_counter()
+        f.advance(rk4_steps)
+        ratios.append((time.perf_counter() - t0) / (rk4_steps * n) * 1e9 / fmu_ns)
+    loop.close()
+    return statistics.median(ratios)
+
+
 def per_call_ns(loop, steps, repeat):
     loop.run(steps // 10)
     return statistics.median(loop.run(steps) / steps * 1e9 for _ in range(repeat))
@@ -235,6 +258,7 @@ def main():
                 loop.close()
         row["numpy_kinematic"], _ = numpy_ns_per_uav_step(fmus[n], n, max(10, NUMPY_UAV_STEPS // n), args.repeat)
         row["speedup_vs_numpy"] = row["numpy_kinematic"] / row["fmu_kinematic"]
+        row["speedup_alternated"] = numpy_against_fmu(fmus[n], n, args.repeat)
         rows.append(row)
         print(f"N = {n}: " + ", ".join(f"{k} {v:.1f}" for k, v in row.items() if k != "N"), flush=True)
     mt = ROOT / "target" / "fmu" / "MovingTarget.fmu"
