@@ -4,12 +4,14 @@
 use super::aircraft::{Aircraft, GustNoise, Kinematics};
 use super::environment::Environment;
 use super::error::FormationError;
-use super::guidance::{OrbitCommand, orbit_commands};
+use super::guidance::{Flight, OrbitCommand, orbit_commands, orbit_commands_in};
 use super::integrator::StateVector;
+use super::lanes::LANES;
 use super::outputs::{FormationOutputs, UavOutputs};
 use super::params::{AdaptationMode, FormationParams, Topology};
 use super::phase::{Coordination, DesiredCopies, OrbitBlocks, OrbitPosition, coordinate};
 use super::topology::{Links, neighbours};
+use crate::gather;
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
@@ -428,11 +430,58 @@ impl<A: Aircraft> Formation<A> {
                 alive: true,
             };
         };
-        // The stage's ranges (one on one thread), UAV by UAV within each.
+        // The same for the UAVs i0..i0 + slots.len() of one block of lanes, their coordination
+        // and commands in lanes (the stage's operations: the same bits as `fill`'s), the
+        // aircraft's kinematics and report UAV by UAV.
+        let fill_block = |i0: usize, slots: &mut [UavOutputs], flags: &mut [bool]| {
+            let (n, wind) = (slots.len(), self.environment.wind);
+            let (xs, copies) = (&self.state.aircraft[i0..i0 + n], &self.state.copies[i0..i0 + n]);
+            let c = self.coordination_lanes(i0, n, angles, copies);
+            let kin = self.aircraft.kinematics_block(xs, &wind);
+            let flight = Flight {
+                horizontal_airspeed: gather!(n, self.params.v0, |k| kin[k].horizontal_airspeed),
+                course: gather!(n, 0.0, |k| kin[k].course),
+            };
+            let orbit = angles.0[i0 / LANES];
+            let env = &self.environment;
+            let (cmd, unorbitable) =
+                orbit_commands_in(&self.params, &orbit, flight, c.speed_cmd, env.target_velocity(), &wind, A::STEERING);
+            let has_succ = self.neighbours.block(i0 / LANES).has_succ;
+            let reports = self.aircraft.report_block(xs, &kin, &cmd, &wind);
+            for (k, (slot, flag)) in slots.iter_mut().zip(flags).enumerate() {
+                if !self.status[i0 + k].alive {
+                    slot.alive = false; // the outputs stay frozen at the loss
+                    continue;
+                }
+                *flag = unorbitable.lane(k);
+                let d = copies[k];
+                *slot = UavOutputs {
+                    aircraft: reports[k],
+                    phase: orbit.phi.lane(k),
+                    radius: orbit.distance.lane(k),
+                    speed_cmd: c.speed_cmd.lane(k),
+                    interaction: c.interaction.lane(k),
+                    shift_next: if has_succ.lane(k) { c.shift_next.lane(k) } else { 0.0 },
+                    error_next: c.error_next.lane(k),
+                    error_prev: c.error_prev.lane(k),
+                    desired_next: d.next,
+                    desired_prev: d.prev,
+                    alive: true,
+                };
+            }
+        };
+        // The stage's ranges (one on one thread; a multiple of the lane width otherwise), block
+        // by block within each; with Model Exchange's error branches, UAV by UAV.
         let chunk = self.chunk(n);
         let range = |j: usize, slots: &mut [UavOutputs], flags: &mut [bool]| {
-            for (k, (s, f)) in slots.iter_mut().zip(flags).enumerate() {
-                fill(j * chunk + k, s, f);
+            if self.branches.is_some() {
+                for (k, (s, f)) in slots.iter_mut().zip(flags).enumerate() {
+                    fill(j * chunk + k, s, f);
+                }
+                return;
+            }
+            for (b, (s, f)) in slots.chunks_mut(LANES).zip(flags.chunks_mut(LANES)).enumerate() {
+                fill_block(j * chunk + b * LANES, s, f);
             }
         };
         match self.pool.get() {

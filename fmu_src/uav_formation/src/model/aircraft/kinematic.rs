@@ -8,13 +8,13 @@
 //! state can do exactly in wind: chi is air-relative (docs/guidance.md).
 
 use super::{Aircraft, AircraftReport, Commands, GustNoise, Kinematics, Wind};
-use crate::gather;
 use crate::model::angles::wrap;
 use crate::model::guidance::{Flight, Steering};
 use crate::model::integrator::StateVector;
-use crate::model::lanes::{F64x4, Real};
+use crate::model::lanes::{F64x4, LANES, Real};
 use crate::model::params::InitialCondition;
 use crate::model::vector_math;
+use crate::{each_lane, gather};
 use serde::{Deserialize, Serialize};
 
 /// Standard gravity (m/s^2).
@@ -90,6 +90,27 @@ impl StateVector for KinematicState {
 }
 
 impl KinematicAircraft {
+    /// Course over ground and groundspeed of the ground velocity V (cos chi, sin chi) + wind.
+    #[inline(always)]
+    fn course_and_groundspeed<T: Real>(x: &KinematicState<T>, wind: &Wind) -> (T, T) {
+        let (sin, cos) = vector_math::sin_cos(x.chi);
+        let (vn, ve) = (x.airspeed * cos + T::splat(wind.north), x.airspeed * sin + T::splat(wind.east));
+        (vector_math::atan2(ve, vn), (vn * vn + ve * ve).sqrt())
+    }
+
+    /// The reported attitude from the heading rate `chi_dot` and the climb rate `climb`.
+    fn attitude(x: &KinematicState, motion: Kinematics, chi_dot: f64, climb: f64) -> AircraftReport {
+        AircraftReport {
+            motion,
+            roll: (x.airspeed * chi_dot / GRAVITY).atan(),
+            pitch: (climb / x.airspeed.max(1.0)).clamp(-1.0, 1.0).asin(),
+            heading: wrap(x.chi),
+            throttle: 0.0,
+            elevator: 0.0,
+            aileron: 0.0,
+        }
+    }
+
     /// The state's rate (model.md 5.1), written once for one aircraft or a lane of them:
     /// n' = V cos chi + w_n, e' = V sin chi + w_e, h' = climb - w_d, V' = b_Va (V_c - V), and
     /// chi' the bank-limited heading law of `turn_rate`. The heading error wrap(psi_c - chi) is
@@ -187,10 +208,29 @@ impl Aircraft for KinematicAircraft {
     }
 
     fn kinematics(&self, x: &KinematicState, wind: &Wind) -> Kinematics {
-        let (sin, cos) = vector_math::sin_cos(x.chi);
-        let (vn, ve) = (x.airspeed * cos + wind.north, x.airspeed * sin + wind.east);
-        let (course, groundspeed) = (vector_math::atan2(ve, vn), (vn * vn + ve * ve).sqrt());
+        let (course, groundspeed) = Self::course_and_groundspeed(x, wind);
         Kinematics { course, groundspeed, ..self.stage_kinematics(x, wind).0 }
+    }
+
+    /// `kinematics` in lanes: the same operations, so the same values.
+    fn kinematics_block(&self, xs: &[KinematicState], wind: &Wind) -> [Kinematics; LANES] {
+        let n = xs.len();
+        let x = KinematicState {
+            north: gather!(n, 0.0, |k| xs[k].north),
+            east: gather!(n, 0.0, |k| xs[k].east),
+            altitude: gather!(n, 0.0, |k| xs[k].altitude),
+            airspeed: gather!(n, 1.0, |k| xs[k].airspeed),
+            chi: gather!(n, 0.0, |k| xs[k].chi),
+        };
+        let (course, groundspeed) = Self::course_and_groundspeed(&x, wind);
+        each_lane!(|k| match k < n {
+            true => Kinematics {
+                course: course.lane(k),
+                groundspeed: groundspeed.lane(k),
+                ..self.stage_kinematics(&xs[k], wind).0
+            },
+            false => Kinematics::default(),
+        })
     }
 
     /// The horizontal air-relative velocity is V (cos chi, sin chi), of magnitude |V|.
@@ -229,17 +269,31 @@ impl Aircraft for KinematicAircraft {
     /// Roll is the coordinated-turn bank angle atan(V chi'/g); pitch the flight-path angle;
     /// heading is chi; the kinematic model has no actuators, so throttle, elevator and aileron are 0.
     fn report(&self, x: &KinematicState, k: Kinematics, cmd: &Commands, wind: &Wind) -> AircraftReport {
-        let chi_dot = self.rate(x, cmd, wind).chi;
-        let climb = self.climb_rate(x, cmd);
-        AircraftReport {
-            motion: k,
-            roll: (x.airspeed * chi_dot / GRAVITY).atan(),
-            pitch: (climb / x.airspeed.max(1.0)).clamp(-1.0, 1.0).asin(),
-            heading: wrap(x.chi),
-            throttle: 0.0,
-            elevator: 0.0,
-            aileron: 0.0,
-        }
+        Self::attitude(x, k, self.rate(x, cmd, wind).chi, self.climb_rate(x, cmd))
+    }
+
+    /// `report` with the heading and climb rates in lanes (the same operations, so the same
+    /// values); the angles of each lane through libm as in `report`.
+    fn report_block(
+        &self,
+        xs: &[KinematicState],
+        motion: &[Kinematics; LANES],
+        cmd: &Commands<F64x4>,
+        wind: &Wind,
+    ) -> [AircraftReport; LANES] {
+        let n = xs.len();
+        let x = KinematicState {
+            north: gather!(n, 0.0, |k| xs[k].north),
+            east: gather!(n, 0.0, |k| xs[k].east),
+            altitude: gather!(n, 0.0, |k| xs[k].altitude),
+            airspeed: gather!(n, 1.0, |k| xs[k].airspeed),
+            chi: gather!(n, 0.0, |k| xs[k].chi),
+        };
+        let (chi_dot, climb) = (self.rate(&x, cmd, wind).chi, self.climb_rate(&x, cmd));
+        each_lane!(|k| match k < n {
+            true => Self::attitude(&xs[k], motion[k], chi_dot.lane(k), climb.lane(k)),
+            false => AircraftReport::default(),
+        })
     }
 }
 
@@ -354,6 +408,54 @@ mod tests {
         let r = ac.report(&x, ac.kinematics(&x, &calm), &command(0.4, 97.0, 0.12), &calm);
         close("roll", r.roll, (12.0 * 0.22 / GRAVITY).atan());
         close("pitch", r.pitch, (-1.5_f64 / 12.0).asin());
+    }
+
+    /// The outputs' lanes (`kinematics_block`, `report_block`) are `kinematics` and `report`
+    /// UAV by UAV, bit for bit: four aircraft in different turns, climbs and airspeeds (one
+    /// below the 1 m/s floor of the pitch's divisor, one at the bank limit) in wind, a full block
+    /// and a short one; lanes past a short block's end are the defaults.
+    #[test]
+    fn the_outputs_in_lanes_are_the_outputs_one_by_one() {
+        let ac = KinematicAircraft::default();
+        let wind = Wind { north: -2.5, east: 1.25, down: 0.3 };
+        let xs = [
+            KinematicState { north: 10.0, east: -20.0, altitude: 100.0, airspeed: 12.0, chi: 0.3 },
+            KinematicState { north: -75.0, east: 40.0, altitude: 96.5, airspeed: 0.5, chi: -2.9 },
+            KinematicState { north: 0.0, east: 0.0, altitude: 140.0, airspeed: 14.5, chi: 7.0 },
+            KinematicState { north: 300.0, east: -1.0, altitude: 60.0, airspeed: 9.0, chi: -0.01 },
+        ];
+        let cmds = [
+            Commands { heading_rate: 0.12, heading_per_airspeed: 0.01, ..Commands::level(12.5, 0.5, 101.0) },
+            Commands { heading_rate: -0.2, ..Commands::level(11.0, 2.0, 90.0) },
+            command(7.0 + FRAC_PI_2, 150.0, 0.0), // at the bank and climb limits
+            Commands { heading_per_airspeed: -0.03, ..Commands::level(9.5, -0.4, 60.0) },
+        ];
+        let lanes = |f: fn(&Commands) -> f64| F64x4(cmds.each_ref().map(f));
+        let cmd = Commands {
+            airspeed: lanes(|c| c.airspeed),
+            course: lanes(|c| c.course),
+            air_velocity: (lanes(|c| c.air_velocity.0), lanes(|c| c.air_velocity.1)),
+            altitude: lanes(|c| c.altitude),
+            course_rate: lanes(|c| c.course_rate),
+            heading_rate: lanes(|c| c.heading_rate),
+            heading_per_airspeed: lanes(|c| c.heading_per_airspeed),
+        };
+        let bits = |v: &dyn std::fmt::Debug| format!("{v:?}");
+        for n in [4, 3] {
+            let kin = ac.kinematics_block(&xs[..n], &wind);
+            let reports = ac.report_block(&xs[..n], &kin, &cmd, &wind);
+            for k in 0..LANES {
+                let (want_kin, want_report) = match k < n {
+                    true => {
+                        let kin = ac.kinematics(&xs[k], &wind);
+                        (kin, ac.report(&xs[k], kin, &cmds[k], &wind))
+                    }
+                    false => (Kinematics::default(), AircraftReport::default()),
+                };
+                assert_eq!(bits(&kin[k]), bits(&want_kin), "kinematics of lane {k} of {n}");
+                assert_eq!(bits(&reports[k]), bits(&want_report), "report of lane {k} of {n}");
+            }
+        }
     }
 
     /// Steady orbit of one aircraft under the vector field: with the turn-rate feed-forward the

@@ -232,4 +232,32 @@ pub trait Aircraft: Clone + Debug + Serialize + DeserializeOwned + PartialEq + S
     /// `kinematics(x, wind)` (the caller has it already: computing it again would double the
     /// outputs' cost).
     fn report(&self, x: &Self::State, motion: Kinematics, cmd: &Commands, wind: &Wind) -> AircraftReport;
+
+    /// `kinematics` of the up to `LANES` states `xs` of a block (lanes past its end: the
+    /// default `Kinematics`). The default takes them state by state; an aircraft may compute
+    /// them in lanes (the same values).
+    fn kinematics_block(&self, xs: &[Self::State], wind: &Wind) -> [Kinematics; LANES] {
+        let mut kin = [Kinematics::default(); LANES];
+        for (x, k) in xs.iter().zip(kin.iter_mut()) {
+            *k = self.kinematics(x, wind);
+        }
+        kin
+    }
+
+    /// `report` of the states `xs` of a block, whose `kinematics_block` is `motion`, under the
+    /// commands in lane k (lanes past the block's end: the default report). The default reports
+    /// state by state; an aircraft may compute in lanes (the same values).
+    fn report_block(
+        &self,
+        xs: &[Self::State],
+        motion: &[Kinematics; LANES],
+        cmd: &Commands<F64x4>,
+        wind: &Wind,
+    ) -> [AircraftReport; LANES] {
+        let mut out = [AircraftReport::default(); LANES];
+        for (k, (x, r)) in xs.iter().zip(out.iter_mut()).enumerate() {
+            *r = self.report(x, motion[k], &cmd.lane(k), wind);
+        }
+        out
+    }
 }

@@ -98,7 +98,7 @@ impl<A: Aircraft> Formation<A> {
     /// The coordination of the UAVs `lo..lo + n` (n <= LANES) in lanes; with Model Exchange's
     /// error branches (`exchange.rs`), UAV by UAV (the same operations: the same bits).
     #[inline(always)]
-    fn coordination_lanes(
+    pub(super) fn coordination_lanes(
         &self,
         lo: usize,
         n: usize,
