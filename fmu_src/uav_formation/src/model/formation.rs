@@ -1,15 +1,15 @@
 //! The formation: N aircraft, their phase coordination, the loss events and the adaptation law,
 //! advanced by fixed-step RK4 that lands exactly on every event (model.md sections 1-5).
 
-use super::aircraft::{Aircraft, GustNoise, Kinematics};
+use super::aircraft::{Aircraft, GustNoise};
 use super::environment::Environment;
 use super::error::FormationError;
-use super::guidance::{Flight, OrbitCommand, orbit_commands, orbit_commands_in};
+use super::guidance::{Flight, orbit_commands_in};
 use super::integrator::StateVector;
 use super::lanes::LANES;
 use super::outputs::{FormationOutputs, UavOutputs};
 use super::params::{AdaptationMode, FormationParams, Topology};
-use super::phase::{Coordination, DesiredCopies, OrbitBlocks, OrbitPosition, coordinate};
+use super::phase::{Coordination, DesiredCopies, OrbitBlocks, coordinate};
 use super::topology::{Links, neighbours};
 use crate::gather;
 use rand_chacha::ChaCha8Rng;
@@ -376,9 +376,25 @@ impl<A: Aircraft> Formation<A> {
         }
     }
 
-    fn commands(&self, kin: &Kinematics, orbit: &OrbitPosition, c: &Coordination) -> OrbitCommand {
+    /// One UAV's commands: the scalar reference of the lanes the stage and the outputs take.
+    #[cfg(test)]
+    fn commands(
+        &self,
+        kin: &super::aircraft::Kinematics,
+        orbit: &super::phase::OrbitPosition,
+        c: &Coordination,
+    ) -> super::guidance::OrbitCommand {
         let env = &self.environment;
-        orbit_commands(&self.params, orbit, kin, c.speed_cmd, env.target_velocity(), &env.wind, A::STEERING)
+        let steering = A::STEERING;
+        super::guidance::orbit_commands(
+            &self.params,
+            orbit,
+            kin,
+            c.speed_cmd,
+            env.target_velocity(),
+            &env.wind,
+            steering,
+        )
     }
 
     /// Right-hand side of the whole formation at time `t` under the step's gust noise (`noise[i]`
@@ -404,35 +420,11 @@ impl<A: Aircraft> Formation<A> {
         unorbitable.clear();
         unorbitable.resize(n, false);
         let angles = OrbitBlocks(&geometry.angles);
-        let fill = |i: usize, slot: &mut UavOutputs, flag: &mut bool| {
-            if !self.status[i].alive {
-                slot.alive = false; // the outputs stay frozen at the loss
-                return;
-            }
-            let wind = self.environment.wind;
-            let d = self.state.copies[i];
-            let c = self.coordination(i, angles, &d);
-            let kin = self.aircraft.kinematics(&self.state.aircraft[i], &wind);
-            let orbit = angles.get(i);
-            let OrbitCommand { commands: cmd, unorbitable } = self.commands(&kin, &orbit, &c);
-            *flag = unorbitable;
-            *slot = UavOutputs {
-                aircraft: self.aircraft.report(&self.state.aircraft[i], kin, &cmd, &wind),
-                phase: orbit.phi,
-                radius: orbit.distance,
-                speed_cmd: c.speed_cmd,
-                interaction: c.interaction,
-                shift_next: c.shift_next.unwrap_or(0.0),
-                error_next: c.error_next.unwrap_or(0.0),
-                error_prev: c.error_prev.unwrap_or(0.0),
-                desired_next: d.next,
-                desired_prev: d.prev,
-                alive: true,
-            };
-        };
-        // The same for the UAVs i0..i0 + slots.len() of one block of lanes, their coordination
-        // and commands in lanes (the stage's operations: the same bits as `fill`'s), the
-        // aircraft's kinematics and report UAV by UAV.
+        // The outputs of the UAVs i0..i0 + slots.len() of one block of lanes and whether their
+        // target could be orbited: the coordination (with Model Exchange's error branches, UAV by
+        // UAV) and the commands in lanes, the stage's operations, and the aircraft's
+        // `kinematics_block` and `report_block`; the same bits as `coordination`, `commands`,
+        // `kinematics` and `report` one UAV at a time.
         let fill_block = |i0: usize, slots: &mut [UavOutputs], flags: &mut [bool]| {
             let (n, wind) = (slots.len(), self.environment.wind);
             let (xs, copies) = (&self.state.aircraft[i0..i0 + n], &self.state.copies[i0..i0 + n]);
@@ -471,15 +463,9 @@ impl<A: Aircraft> Formation<A> {
             }
         };
         // The stage's ranges (one on one thread; a multiple of the lane width otherwise), block
-        // by block within each; with Model Exchange's error branches, UAV by UAV.
+        // by block within each.
         let chunk = self.chunk(n);
         let range = |j: usize, slots: &mut [UavOutputs], flags: &mut [bool]| {
-            if self.branches.is_some() {
-                for (k, (s, f)) in slots.iter_mut().zip(flags).enumerate() {
-                    fill(j * chunk + k, s, f);
-                }
-                return;
-            }
             for (b, (s, f)) in slots.chunks_mut(LANES).zip(flags.chunks_mut(LANES)).enumerate() {
                 fill_block(j * chunk + b * LANES, s, f);
             }

@@ -15,6 +15,7 @@ use crate::model::aircraft::{AircraftReport, Commands, Kinematics, Wind};
 use crate::model::guidance::Steering;
 use crate::model::lanes::{F64x4, LANES};
 use crate::model::params::{InitialCondition, UavModelKind};
+use crate::model::phase::OrbitPosition;
 use crate::model::topology::Neighbours;
 use std::cell::Cell;
 
