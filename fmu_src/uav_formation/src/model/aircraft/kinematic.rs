@@ -90,6 +90,20 @@ impl StateVector for KinematicState {
 }
 
 impl KinematicAircraft {
+    /// The states of a block (up to `LANES`) side by side; lanes past its end hold the padding
+    /// position 0, airspeed 1 (a divisor) and heading 0.
+    #[inline(always)]
+    fn lanes_of(xs: &[KinematicState]) -> KinematicState<F64x4> {
+        let n = xs.len();
+        KinematicState {
+            north: gather!(n, 0.0, |k| xs[k].north),
+            east: gather!(n, 0.0, |k| xs[k].east),
+            altitude: gather!(n, 0.0, |k| xs[k].altitude),
+            airspeed: gather!(n, 1.0, |k| xs[k].airspeed),
+            chi: gather!(n, 0.0, |k| xs[k].chi),
+        }
+    }
+
     /// Course over ground and groundspeed of the ground velocity V (cos chi, sin chi) + wind.
     #[inline(always)]
     fn course_and_groundspeed<T: Real>(x: &KinematicState<T>, wind: &Wind) -> (T, T) {
@@ -183,6 +197,8 @@ impl Aircraft for KinematicAircraft {
         alive: &[bool],
         out: &mut [KinematicState],
     ) {
+        // `lanes_of`, written out: through the helper this hot loop costs 24 more instructions
+        // per UAV-step (callgrind, N = 64), the vectorizer keeping less of it in registers.
         let n = xs.len();
         let x = KinematicState {
             north: gather!(n, 0.0, |k| xs[k].north),
@@ -215,13 +231,7 @@ impl Aircraft for KinematicAircraft {
     /// `kinematics` in lanes: the same operations, so the same values.
     fn kinematics_block(&self, xs: &[KinematicState], wind: &Wind) -> [Kinematics; LANES] {
         let n = xs.len();
-        let x = KinematicState {
-            north: gather!(n, 0.0, |k| xs[k].north),
-            east: gather!(n, 0.0, |k| xs[k].east),
-            altitude: gather!(n, 0.0, |k| xs[k].altitude),
-            airspeed: gather!(n, 1.0, |k| xs[k].airspeed),
-            chi: gather!(n, 0.0, |k| xs[k].chi),
-        };
+        let x = Self::lanes_of(xs);
         let (course, groundspeed) = Self::course_and_groundspeed(&x, wind);
         each_lane!(|k| match k < n {
             true => Kinematics {
@@ -282,13 +292,7 @@ impl Aircraft for KinematicAircraft {
         wind: &Wind,
     ) -> [AircraftReport; LANES] {
         let n = xs.len();
-        let x = KinematicState {
-            north: gather!(n, 0.0, |k| xs[k].north),
-            east: gather!(n, 0.0, |k| xs[k].east),
-            altitude: gather!(n, 0.0, |k| xs[k].altitude),
-            airspeed: gather!(n, 1.0, |k| xs[k].airspeed),
-            chi: gather!(n, 0.0, |k| xs[k].chi),
-        };
+        let x = Self::lanes_of(xs);
         let (chi_dot, climb) = (self.rate(&x, cmd, wind).chi, self.climb_rate(&x, cmd));
         each_lane!(|k| match k < n {
             true => Self::attitude(&xs[k], motion[k], chi_dot.lane(k), climb.lane(k)),
