@@ -556,13 +556,15 @@ fn the_stage_in_lanes_is_the_scalar_derivative_bit_for_bit() {
     // 15 UAVs, UAV 6 lost: blocks 1-4 and 9-12 shifted both ways, 5-8 (around the loss) lane by
     // lane, the short block 13-15 shifted (its pad has no neighbours); in the ring UAV 1's
     // predecessor is 15 and 15's successor 1, where the shifts give the pad 16: lane by lane. 8 UAVs in a ring, UAV 4 lost: the shifts from the last block to the first
-    // (8 -> 1, 1 <- 8) carry present neighbours.
+    // (8 -> 1, 1 <- 8) carry present neighbours. 8 UAVs in a chain, UAV 5 lost: a full block
+    // whose first lane is lost (with UAVs 4, 6, 3 above, a loss in each of the four lanes).
     let chain15 = [(true, true), (false, false), (true, true), (true, true)];
     let ring15 = [(true, false), (false, false), (true, true), (false, true)];
     for (model, topology, sigmoid, direction, uavs, lost_uav, shifted) in [
         (UavModelKind::Kinematic, Topology::Chain, Sigmoid::Atan, 1, 15, 6, &chain15[..]),
         (UavModelKind::Kinematic, Topology::Ring, Sigmoid::Tanh, -1, 15, 6, &ring15[..]),
         (UavModelKind::Kinematic, Topology::Ring, Sigmoid::Atan, 1, 8, 4, &[(false, true), (true, false)][..]),
+        (UavModelKind::Kinematic, Topology::Chain, Sigmoid::Tanh, 1, 8, 5, &[(false, true), (true, false)][..]),
         (UavModelKind::SixDof, Topology::Chain, Sigmoid::Atan, -1, 15, 6, &chain15[..]),
     ] {
         let p = FormationParams {

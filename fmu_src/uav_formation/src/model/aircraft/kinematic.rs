@@ -208,6 +208,25 @@ impl Aircraft for KinematicAircraft {
             chi: gather!(n, 0.0, |k| xs[k].chi),
         };
         let r = self.rate(&x, cmd, wind);
+        let lane = |k: usize| KinematicState {
+            north: r.north.lane(k),
+            east: r.east.lane(k),
+            altitude: r.altitude.lane(k),
+            airspeed: r.airspeed.lane(k),
+            chi: r.chi.lane(k),
+        };
+        // A full block of living UAVs (the common case) stores its four lanes without a test per
+        // lane; selecting x - x into the lanes instead cost the stage its four-wide sine and
+        // cosine (LLVM's vectorizer then kept them scalar: 1,564 instructions per UAV-step).
+        if let ([a, b, c, d], [o0, o1, o2, o3]) = (alive, &mut *out)
+            && *a
+            && *b
+            && *c
+            && *d
+        {
+            (*o0, *o1, *o2, *o3) = (lane(0), lane(1), lane(2), lane(3));
+            return;
+        }
         for (k, (x, out)) in xs.iter().zip(out).enumerate() {
             *out = if alive[k] {
                 KinematicState {

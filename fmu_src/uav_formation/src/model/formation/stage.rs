@@ -16,7 +16,7 @@ use crate::model::phase::{
     Coordination, CoordinationLanes, DesiredCopies, Neighbour, OrbitBlocks, OrbitPosition, adaptation_rate,
     coordinate_lanes, orbit_position_of,
 };
-use crate::{each_lane, gather};
+use crate::{each_lane, gather, mask};
 use rayon::prelude::*;
 
 /// Smallest range of UAVs worth a task of its own (a few microseconds of work).
@@ -155,19 +155,19 @@ impl<A: Aircraft> Formation<A> {
                 orbit_commands_in(&self.params, &orbit, flight, c.speed_cmd, target_velocity, &env.wind, A::STEERING);
             let status = &self.status[i0..i0 + n];
             let alive: [bool; LANES] = each_lane!(|k| k < n && status[k].alive);
-            let (next, prev) = match adapt {
-                true => (adaptation_rate(&self.params, c.error_next), adaptation_rate(&self.params, c.error_prev)),
-                false => (F64x4::splat(0.0), F64x4::splat(0.0)),
-            };
+            let alive_lanes = mask!(|k| alive[k]);
             let nb = self.neighbours.block(i0 / LANES);
+            // The copies' rates in lanes: zero where the UAV is lost or has no such neighbour.
+            let zero = F64x4::splat(0.0);
+            let (next, prev) = match adapt {
+                true => (
+                    F64x4::select(alive_lanes & nb.has_succ, adaptation_rate(&self.params, c.error_next), zero),
+                    F64x4::select(alive_lanes & nb.has_pred, adaptation_rate(&self.params, c.error_prev), zero),
+                ),
+                false => (zero, zero),
+            };
             for (k, r) in copy_rates.iter_mut().enumerate() {
-                *r = match alive[k] && adapt {
-                    true => DesiredCopies {
-                        next: if nb.has_succ.lane(k) { next.lane(k) } else { 0.0 },
-                        prev: if nb.has_pred.lane(k) { prev.lane(k) } else { 0.0 },
-                    },
-                    false => DesiredCopies { next: 0.0, prev: 0.0 },
-                };
+                *r = DesiredCopies { next: next.lane(k), prev: prev.lane(k) };
             }
             let noise = if noise.is_empty() { noise } else { &noise[i0..i0 + n] };
             let frames = &frames[b * LANES..b * LANES + n];
