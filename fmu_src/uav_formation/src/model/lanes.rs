@@ -55,6 +55,8 @@ pub trait Real:
     fn select(m: Self::Mask, a: Self, b: Self) -> Self;
     /// Some lane of `m` is set.
     fn any(m: Self::Mask) -> bool;
+    /// The constants of `table` in this type (`Constants`).
+    fn constants<const K: usize>(table: &'static Constants<K>) -> [Self; K];
     /// `f` lane by lane (the exceptional cases that have no lane version).
     fn map(self, f: impl Fn(f64) -> f64) -> Self;
 
@@ -122,6 +124,10 @@ impl Real for f64 {
     #[inline(always)]
     fn any(m: bool) -> bool {
         m
+    }
+    #[inline(always)]
+    fn constants<const K: usize>(table: &'static Constants<K>) -> [f64; K] {
+        table.scalars
     }
     #[inline(always)]
     fn map(self, f: impl Fn(f64) -> f64) -> Self {
@@ -314,9 +320,71 @@ impl Real for F64x4 {
         (m.0[0] | m.0[1] | m.0[2] | m.0[3]) != 0
     }
     #[inline(always)]
+    fn constants<const K: usize>(table: &'static Constants<K>) -> [F64x4; K] {
+        let lanes = opaque(&table.lanes);
+        // SAFETY: `opaque` returns the pointer it was given, to `table.lanes`, which is 'static.
+        unsafe { *lanes }
+    }
+    #[inline(always)]
     fn map(self, f: impl Fn(f64) -> f64) -> Self {
         F64x4(self.0.map(f))
     }
+}
+
+/// Constants of the lanes' functions (polynomial coefficients, reduction bounds) with their
+/// splats beside them. AVX2 has no broadcasting memory operand: a splat constant the compiler
+/// can see costs a `vbroadcastsd` into a register at every use (78 per block and stage in the
+/// kinematic rates), or a register held across the stage, which AVX2's sixteen cannot spare.
+/// Read as `F64x4` through a pointer the optimizer does not see through (`opaque`), each
+/// constant is a 32-byte load that can be folded into the one instruction that takes it. The
+/// values, and so the bits, are the same; `f64` takes the scalars.
+pub struct Constants<const K: usize> {
+    scalars: [f64; K],
+    lanes: [F64x4; K],
+}
+
+impl<const K: usize> Constants<K> {
+    pub const fn new(scalars: [f64; K]) -> Self {
+        let mut lanes = [F64x4([0.0; LANES]); K];
+        let mut i = 0;
+        while i < K {
+            lanes[i] = F64x4([scalars[i]; LANES]);
+            i += 1;
+        }
+        Constants { scalars, lanes }
+    }
+
+    /// The constants as splats whose values the compiler sees.
+    #[inline(always)]
+    pub fn seen<T: Real>(&'static self) -> [T; K] {
+        // A loop, not `array::map`, which is not always inlined into the 6-DOF's stages.
+        let mut splats = [T::splat(0.0); K];
+        for (splat, &c) in splats.iter_mut().zip(&self.scalars) {
+            *splat = T::splat(c);
+        }
+        splats
+    }
+}
+
+/// `p` itself, through an empty `asm!` statement: the optimizer no longer knows what `p` points
+/// at, so it loads what is read there instead of folding the known values into splats. The
+/// statement reads and writes no memory (`pure, nomem`): it costs no instruction and may be
+/// hoisted out of loops.
+#[inline(always)]
+fn opaque<P>(p: *const P) -> *const P {
+    #[cfg(any(target_arch = "x86_64", target_arch = "aarch64"))]
+    {
+        let mut p = p;
+        // SAFETY: an empty instruction template; it only claims to change the register that
+        // holds `p`.
+        #[allow(clippy::pointers_in_nomem_asm_block)] // it does not read through `p`
+        unsafe {
+            std::arch::asm!("/* {0} */", inout(reg) p, options(pure, nomem, nostack, preserves_flags))
+        };
+        p
+    }
+    #[cfg(not(any(target_arch = "x86_64", target_arch = "aarch64")))]
+    p
 }
 
 #[cfg(test)]

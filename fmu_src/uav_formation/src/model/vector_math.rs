@@ -9,6 +9,11 @@
 //! the stage's AVX2 version, to four-wide instructions, with the same bits (no fused
 //! multiply-add: every operation is a correctly rounded IEEE one or an exact selection).
 //!
+//! The constants (coefficients, reduction bounds) are `lanes::Constants`: in the stage, where
+//! the lanes are four UAVs, read as 32-byte memory operands (`Loaded`, 1,067 -> 1,008
+//! instructions per kinematic UAV-step at N = 64); in the 6-DOF's own lanes, one aircraft's
+//! angles, as splats the compiler sees (`seen::`).
+//!
 //! Against the platform's libm the values are within 2 ulps (the tests bound the error); the
 //! domain is what the model meets: finite numbers, |x| < 2^50 for sine and cosine (larger ones
 //! go to libm, lane by lane; infinite or NaN inputs give NaN).
@@ -16,66 +21,118 @@
 // Cephes' coefficients as published (more digits than a double holds; each rounds to its double).
 #![allow(clippy::excessive_precision)]
 
-use super::lanes::Real;
+use super::lanes::{Constants, Real};
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+
+/// How this module's functions take their constants (`lanes::Constants`).
+trait Fetch {
+    fn fetch<T: Real, const K: usize>(table: &'static Constants<K>) -> [T; K];
+}
+
+/// As 32-byte loads (`Real::constants`): where the lanes are four UAVs (the stage's
+/// functions, the module's `atan`, `atan2` and `sin_cos`), whose constants AVX2 would otherwise
+/// broadcast at every use.
+struct Loaded;
+
+impl Fetch for Loaded {
+    #[inline(always)]
+    fn fetch<T: Real, const K: usize>(table: &'static Constants<K>) -> [T; K] {
+        T::constants(table)
+    }
+}
+
+/// As splats the compiler sees (`Constants::seen`): where the lanes are one aircraft's
+/// quantities (the 6-DOF's angles, `seen`), which it computes in part in narrower registers;
+/// loaded, the 6-DOF cost 5 % more (callgrind, N = 64: 6,043 -> 6,372 instructions per UAV-step).
+struct Seen;
+
+impl Fetch for Seen {
+    #[inline(always)]
+    fn fetch<T: Real, const K: usize>(table: &'static Constants<K>) -> [T; K] {
+        table.seen()
+    }
+}
+
+/// `atan`, `atan2` and `sin_cos` with the constants as splats the compiler sees (`Seen`): the
+/// same values, so the same bits.
+pub mod seen {
+    use super::{Real, Seen};
+
+    /// atan(x).
+    #[inline(always)]
+    pub fn atan<T: Real>(x: T) -> T {
+        super::atan_by::<Seen, T>(x)
+    }
+
+    /// atan2(y, x) in (-pi, pi].
+    #[inline(always)]
+    pub fn atan2<T: Real>(y: T, x: T) -> T {
+        super::atan2_by::<Seen, T>(y, x)
+    }
+
+    /// (sin x, cos x).
+    #[inline(always)]
+    pub fn sin_cos<T: Real>(x: T) -> (T, T) {
+        super::sin_cos_by::<Seen, T>(x)
+    }
+}
 
 /// Horner-like evaluation c0 + c1 x + ... + c4 x^4 in VCL's order (`polynomial_4`).
 #[inline(always)]
-fn polynomial_4<T: Real>(x: T, c: [f64; 5]) -> T {
-    let s = T::splat;
+fn polynomial_4<T: Real>(x: T, c: [T; 5]) -> T {
     let (x2, x4) = (x * x, x * x * (x * x));
-    (s(c[3]) * x + s(c[2])) * x2 + (s(c[1]) * x + s(c[0])) + s(c[4]) * x4
+    (c[3] * x + c[2]) * x2 + (c[1] * x + c[0]) + c[4] * x4
 }
 
 /// c0 + c1 x + ... + c4 x^4 + x^5 (`polynomial_5n`: a monic fifth degree).
 #[inline(always)]
-fn polynomial_5n<T: Real>(x: T, c: [f64; 5]) -> T {
-    let s = T::splat;
+fn polynomial_5n<T: Real>(x: T, c: [T; 5]) -> T {
     let (x2, x4) = (x * x, x * x * (x * x));
-    x2 * (x * s(c[3]) + s(c[2])) + (x4 * (s(c[4]) + x) + (x * s(c[1]) + s(c[0])))
+    x2 * (x * c[3] + c[2]) + (x4 * (c[4] + x) + (x * c[1] + c[0]))
 }
 
 /// c0 + c1 x + ... + c5 x^5 (`polynomial_5`).
 #[inline(always)]
-fn polynomial_5<T: Real>(x: T, c: [f64; 6]) -> T {
-    let s = T::splat;
+fn polynomial_5<T: Real>(x: T, c: [T; 6]) -> T {
     let (x2, x4) = (x * x, x * x * (x * x));
-    (s(c[3]) * x + s(c[2])) * x2 + ((s(c[5]) * x + s(c[4])) * x4 + (s(c[1]) * x + s(c[0])))
+    (c[3] * x + c[2]) * x2 + ((c[5] * x + c[4]) * x4 + (c[1] * x + c[0]))
 }
 
 /// atan(t) for t >= 0 (Cephes atan.c): t reduced to |z| <= tan(pi/8) by
 /// z = t (t < 0.66), (t - 1)/(t + 1) (up to tan(3 pi/8) = 1 + sqrt 2), -1/t (beyond),
 /// with pi/4 or pi/2 (and the low bits of pi/2) added back.
 #[inline(always)]
-fn atan_nonnegative<T: Real>(t: T) -> T {
+fn atan_nonnegative<F: Fetch, T: Real>(t: T) -> T {
     const MORE_BITS: f64 = 6.123233995736765886130E-17; // pi/2 - FRAC_PI_2
-    const P: [f64; 5] = [
+    static P: Constants<5> = Constants::new([
         -6.485021904942025371773E1,
         -1.228866684490136173410E2,
         -7.500855792314704667340E1,
         -1.615753718733365076637E1,
         -8.750608600031904122785E-1,
-    ];
-    const Q: [f64; 5] = [
+    ]);
+    static Q: Constants<5> = Constants::new([
         1.945506571482613964425E2,
         4.853903996359136964868E2,
         4.328810604912902668951E2,
         1.650270098316988542046E2,
         2.485846490142306297962E1,
-    ];
-    let s = T::splat;
-    let (zero, one) = (s(0.0), s(1.0));
-    let not_big = t.le(s(std::f64::consts::SQRT_2 + 1.0));
-    let not_small = t.ge(s(0.66));
-    let base = T::select(not_small, T::select(not_big, s(FRAC_PI_4), s(FRAC_PI_2)), zero);
-    let fac = T::select(not_small, T::select(not_big, s(MORE_BITS * 0.5), s(MORE_BITS)), zero);
+    ]);
+    static BOUNDS: Constants<7> =
+        Constants::new([std::f64::consts::SQRT_2 + 1.0, 0.66, FRAC_PI_4, FRAC_PI_2, MORE_BITS * 0.5, MORE_BITS, 1.0]);
+    let [big, small, quarter, half, more_half, more, one] = F::fetch::<T, _>(&BOUNDS);
+    let zero = T::splat(0.0);
+    let not_big = t.le(big);
+    let not_small = t.ge(small);
+    let base = T::select(not_small, T::select(not_big, quarter, half), zero);
+    let fac = T::select(not_small, T::select(not_big, more_half, more), zero);
     let a = T::select(not_big, t, zero);
     let a = T::select(not_small, a - one, a);
     let b = T::select(not_big, one, zero);
     let b = T::select(not_small, b + t, b);
     let z = a / b;
     let zz = z * z;
-    let re = polynomial_4(zz, P) / polynomial_5n(zz, Q) * (z * zz) + z;
+    let re = polynomial_4(zz, F::fetch::<T, _>(&P)) / polynomial_5n(zz, F::fetch::<T, _>(&Q)) * (z * zz) + z;
     // Cephes adds the correction to the small part first: base + fac would round back to base
     // (fac is below half an ulp of pi/4 and pi/2) and lose it.
     (re + fac) + base
@@ -84,17 +141,27 @@ fn atan_nonnegative<T: Real>(t: T) -> T {
 /// atan(x).
 #[inline(always)]
 pub fn atan<T: Real>(x: T) -> T {
-    let re = atan_nonnegative(x.abs());
+    atan_by::<Loaded, T>(x)
+}
+
+#[inline(always)]
+fn atan_by<F: Fetch, T: Real>(x: T) -> T {
+    let re = atan_nonnegative::<F, T>(x.abs());
     T::select(x.sign_bit(), -re, re)
 }
 
 /// atan2(y, x) in (-pi, pi], with atan2(+-0, +-0) = +-0 or +-pi by the signs as libm.
 #[inline(always)]
 pub fn atan2<T: Real>(y: T, x: T) -> T {
+    atan2_by::<Loaded, T>(y, x)
+}
+
+#[inline(always)]
+fn atan2_by<F: Fetch, T: Real>(y: T, x: T) -> T {
     let (x1, y1) = (x.abs(), y.abs());
     let swap = y1.gt(x1);
     let (num, den) = (T::select(swap, x1, y1), T::select(swap, y1, x1));
-    let re = atan_nonnegative(num / den); // 0/0 when both are zero: replaced below
+    let re = atan_nonnegative::<F, T>(num / den); // 0/0 when both are zero: replaced below
     let zero = T::splat(0.0);
     let re = T::select(x.eq(zero) & y.eq(zero), zero, re);
     let re = T::select(swap, T::splat(FRAC_PI_2) - re, re);
@@ -106,46 +173,58 @@ pub fn atan2<T: Real>(y: T, x: T) -> T {
 /// (Cody-Waite), the two polynomials on [-pi/4, pi/4], swapped and signed by q mod 4.
 #[inline(always)]
 pub fn sin_cos<T: Real>(x: T) -> (T, T) {
-    const SIN: [f64; 6] = [
+    sin_cos_by::<Loaded, T>(x)
+}
+
+#[inline(always)]
+fn sin_cos_by<F: Fetch, T: Real>(x: T) -> (T, T) {
+    static SIN: Constants<6> = Constants::new([
         -1.66666666666666307295E-1,
         8.33333333332211858878E-3,
         -1.98412698295895385996E-4,
         2.75573136213857245213E-6,
         -2.50507477628578072866E-8,
         1.58962301576546568060E-10,
-    ];
-    const COS: [f64; 6] = [
+    ]);
+    static COS: Constants<6> = Constants::new([
         4.16666666666665929218E-2,
         -1.38888888888730564116E-3,
         2.48015872888517045348E-5,
         -2.75573141792967388112E-7,
         2.08757008419747316778E-9,
         -1.13585365213876817300E-11,
-    ];
-    const DP: [f64; 3] =
-        [7.853981554508209228515625E-1 * 2., 7.94662735614792836714E-9 * 2., 3.06161699786838294307E-17 * 2.];
-    // Adding 1.5 2^52 rounds to an integer (to nearest, ties to even: the spacing there is 1)
-    // and leaves that integer q in the low bits of the sum, for q < 2^51.
-    const ROUNDER: f64 = 1.5 * (1u64 << 52) as f64;
-    const LARGEST: f64 = (1u64 << 50) as f64;
+    ]);
+    // pi/2 in three parts (DP1, DP2, DP3); adding 1.5 2^52 rounds to an integer (to nearest,
+    // ties to even: the spacing there is 1) and leaves that integer q in the low bits of the
+    // sum, for q < 2^51; beyond 2^50, libm.
+    static REDUCTION: Constants<7> = Constants::new([
+        2.0 / PI,
+        1.5 * (1u64 << 52) as f64,
+        7.853981554508209228515625E-1 * 2.,
+        7.94662735614792836714E-9 * 2.,
+        3.06161699786838294307E-17 * 2.,
+        0.5,
+        (1u64 << 50) as f64,
+    ]);
+    let [two_over_pi, rounder, dp1, dp2, dp3, half, largest] = F::fetch::<T, _>(&REDUCTION);
     let s = T::splat;
     let xa = x.abs();
-    let shifted = xa * s(2.0 / PI) + s(ROUNDER);
-    let y = shifted - s(ROUNDER);
-    let r = xa - y * s(DP[0]);
-    let r = r - y * s(DP[1]);
-    let r = r - y * s(DP[2]);
+    let shifted = xa * two_over_pi + rounder;
+    let y = shifted - rounder;
+    let r = xa - y * dp1;
+    let r = r - y * dp2;
+    let r = r - y * dp3;
     let r2 = r * r;
-    let ps = polynomial_5(r2, SIN);
-    let pc = polynomial_5(r2, COS);
+    let ps = polynomial_5(r2, F::fetch::<T, _>(&SIN));
+    let pc = polynomial_5(r2, F::fetch::<T, _>(&COS));
     let sin_r = (r * r2) * ps + r;
-    let cos_r = (r2 * r2) * pc + (s(1.0) - r2 * s(0.5));
+    let cos_r = (r2 * r2) * pc + (s(1.0) - r2 * half);
     let (odd, two) = (shifted.bit(0), shifted.bit(1));
     let sin = T::select(odd, cos_r, sin_r);
     let cos = T::select(odd, sin_r, cos_r);
     let sin = T::select(two ^ x.sign_bit(), -sin, sin);
     let cos = T::select(odd ^ two, -cos, cos);
-    let outside = !xa.lt(s(LARGEST)); // also NaN
+    let outside = !xa.lt(largest); // also NaN
     if T::any(outside) {
         let (libm_sin, libm_cos) = sin_cos_libm(x);
         return (T::select(outside, libm_sin, sin), T::select(outside, libm_cos, cos));
@@ -280,5 +359,26 @@ mod tests {
         }
         assert!(s.0[2].is_nan() && c.0[2].is_nan());
         assert_eq!((s.0[3], c.0[3]), sin_cos(0.5), "the in-range lane keeps its own");
+    }
+
+    /// The two routes of the constants (`Loaded`: the module's functions; `Seen`: `seen::`)
+    /// are the same values, so the same bits: in lanes and in one lane, over angles of several
+    /// turns and ratios of every size.
+    #[test]
+    fn loaded_and_seen_constants_give_the_same_bits() {
+        let (x, y) = (points(4000, 40.0), points(4000, 3e3));
+        let bits = |v: F64x4| v.0.map(f64::to_bits);
+        for ((a, b), t) in x.chunks(LANES).zip(y.chunks(LANES)).zip(points(1000, 1e4).chunks(LANES)) {
+            let (a, b, t) = (F64x4::load(a, 0.0), F64x4::load(b, 0.0), F64x4::load(t, 0.0));
+            let (s, c) = (sin_cos(a), seen::sin_cos(a));
+            assert_eq!((bits(s.0), bits(s.1)), (bits(c.0), bits(c.1)), "sin_cos {a:?}");
+            assert_eq!(bits(atan2(b, a)), bits(seen::atan2(b, a)), "atan2 {b:?} {a:?}");
+            assert_eq!(bits(atan(t)), bits(seen::atan(t)), "atan {t:?}");
+            for k in 0..LANES {
+                assert_eq!(sin_cos(a.0[k]), seen::sin_cos(a.0[k]));
+                assert_eq!(atan2(b.0[k], a.0[k]).to_bits(), seen::atan2(b.0[k], a.0[k]).to_bits());
+                assert_eq!(atan(t.0[k]).to_bits(), seen::atan(t.0[k]).to_bits());
+            }
+        }
     }
 }

@@ -47,7 +47,7 @@ impl AirData {
         // airspeed, as asin's guard did.
         let along = (relative.x * relative.x + relative.z * relative.z).sqrt();
         let angles =
-            vector_math::atan2(F64x4([relative.z, relative.y, 0.0, 0.0]), F64x4([relative.x, along, 1.0, 1.0]));
+            vector_math::seen::atan2(F64x4([relative.z, relative.y, 0.0, 0.0]), F64x4([relative.x, along, 1.0, 1.0]));
         AirData { relative, airspeed, alpha: angles.lane(0), beta: angles.lane(1) }
     }
 }

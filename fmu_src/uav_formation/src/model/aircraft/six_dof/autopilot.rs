@@ -88,7 +88,7 @@ impl Autopilot {
         // cos(chi - psi) taken as 1: >= 0.97 in a 3 m/s wind at 12 m/s, and including it did not
         // reduce the measured radius error, docs/guidance.md; the course integrator takes the rest).
         let chi_dot_ff = cmd.course_rate;
-        let roll_ff = vector_math::atan(groundspeed * chi_dot_ff / GRAVITY);
+        let roll_ff = vector_math::seen::atan(groundspeed * chi_dot_ff / GRAVITY);
         // Directional augmentation (augmentation.rs): sideslip and yaw-rate feedback to the roll command.
         let roll_augmentation = g.k_sideslip * air.beta + g.k_yaw_rate * x.rates.z;
         let e_chi = wrap(cmd.course - course);

@@ -25,8 +25,8 @@ pub struct Deflections {
 
 /// Gravity in the body frame: m g (-sin theta, cos theta sin phi, cos theta cos phi) (section 4.1).
 pub fn gravity_force(mass: f64, att: &EulerAngles) -> Vector3<f64> {
-    let (sp, cp) = vector_math::sin_cos(att.phi);
-    let (st, ct) = vector_math::sin_cos(att.theta);
+    let (sp, cp) = vector_math::seen::sin_cos(att.phi);
+    let (st, ct) = vector_math::seen::sin_cos(att.theta);
     mass * GRAVITY * Vector3::new(-st, ct * sp, ct * cp)
 }
 
@@ -65,7 +65,7 @@ fn blending_with(a: &Airframe, k: &AeroConstants, alpha: f64) -> f64 {
 
 /// C_L(alpha) = (1 - sigma) (C_L0 + C_L_alpha alpha) + sigma 2 sign(alpha) sin^2 alpha cos alpha (eq. 4.9).
 pub fn lift_coefficient(a: &Airframe, alpha: f64) -> f64 {
-    lift_coefficient_with(a, &AeroConstants::of(a), alpha, vector_math::sin_cos(alpha))
+    lift_coefficient_with(a, &AeroConstants::of(a), alpha, vector_math::seen::sin_cos(alpha))
 }
 
 /// [`lift_coefficient`] given the constants and (sin alpha, cos alpha).
@@ -150,7 +150,7 @@ pub fn forces_moments_in(
         let (p, q, r) = (x.rates.x, x.rates.y, x.rates.z);
         let qbar_s = 0.5 * a.rho * va * va * a.s; // dynamic pressure times wing area
         let (bt, ct) = (a.b / (2.0 * va), a.c / (2.0 * va)); // non-dimensionalising rates
-        let (sa, ca) = vector_math::sin_cos(alpha);
+        let (sa, ca) = vector_math::seen::sin_cos(alpha);
         let lift =
             qbar_s * (lift_coefficient_with(a, k, alpha, (sa, ca)) + a.c_l_q * ct * q + a.c_l_delta_e * d.elevator);
         let drag = qbar_s * (drag_coefficient_with(a, k, alpha) + a.c_d_q * ct * q + elevator_drag(a, d.elevator));

@@ -129,7 +129,7 @@ impl RigidBodyState {
     pub fn frame(&self) -> Frame {
         // The three angles' sines and cosines in one call, one lane each (the same bits as three).
         let a = &self.attitude;
-        let (s, c) = vector_math::sin_cos(F64x4([a.phi, a.theta, a.psi, 0.0]));
+        let (s, c) = vector_math::seen::sin_cos(F64x4([a.phi, a.theta, a.psi, 0.0]));
         let [(sr, cr), (sp, cp), (sy, cy)] = [0, 1, 2].map(|k| (s.lane(k), c.lane(k)));
         let rotation = Rotation3::from_matrix_unchecked(Matrix3::new(
             cy * cp,
@@ -150,7 +150,7 @@ impl RigidBodyState {
             cos_theta: cp,
             rotation,
             ned_velocity: v,
-            course: vector_math::atan2(v.y, v.x),
+            course: vector_math::seen::atan2(v.y, v.x),
             groundspeed: (v.x * v.x + v.y * v.y).sqrt(),
         }
     }
