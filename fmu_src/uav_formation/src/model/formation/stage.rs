@@ -143,10 +143,16 @@ impl<A: Aircraft> Formation<A> {
         let Range { lo, xs, copies, flights, frames, rates, copy_rates } = range;
         let adapt = self.adaptation_on();
         let env = &self.environment;
-        let blocks =
-            xs.chunks(LANES).zip(copies.chunks(LANES)).zip(rates.chunks_mut(LANES)).zip(copy_rates.chunks_mut(LANES));
-        for (b, (((xs, copies), rates), copy_rates)) in blocks.enumerate() {
-            let (i0, n) = (lo + b * LANES, xs.len());
+        let count = xs.len();
+        let (copies, rates, copy_rates) = (&copies[..count], &mut rates[..count], &mut copy_rates[..count]);
+        for b in 0..count.div_ceil(LANES) {
+            // One index for the four arrays' blocks (zipped chunk iterators cost each call some
+            // 40 instructions of set-up: per UAV-step at N = 4).
+            let (start, n) = (b * LANES, (count - b * LANES).min(LANES));
+            let block = start..start + n;
+            let (xs, copies) = (&xs[block.clone()], &copies[block.clone()]);
+            let (rates, copy_rates) = (&mut rates[block.clone()], &mut copy_rates[block]);
+            let i0 = lo + start;
             let c = self.coordination_lanes(i0, n, angles, copies);
             // The block's slices (of length n), so that the lanes k < n are read without bounds checks.
             let (orbit, flight) = (angles.0[i0 / LANES], flights[b]);
