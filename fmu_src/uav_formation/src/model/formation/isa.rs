@@ -18,6 +18,7 @@ use crate::model::phase::OrbitBlocks;
 
 impl<A: Aircraft> Formation<A> {
     /// `positions_in` in the widest version this CPU runs.
+    #[inline]
     pub(super) fn positions_of(&self, range: Positions<'_, A::State, A::Frame>, target: (f64, f64)) {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
@@ -28,6 +29,7 @@ impl<A: Aircraft> Formation<A> {
     }
 
     /// `rates_in` in the widest version this CPU runs.
+    #[inline]
     pub(super) fn rates_of(&self, range: Range<'_, A::State, A::Frame>, noise: &[GustNoise], angles: OrbitBlocks<'_>) {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {

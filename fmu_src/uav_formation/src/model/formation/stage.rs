@@ -73,6 +73,7 @@ impl<A: Aircraft> Formation<A> {
 
     /// Orbit angle and distance of every aircraft (lost ones frozen where they were lost) at time
     /// `t`, around the target extrapolated from the step's start to `t`, written into `geometry`.
+    #[inline]
     pub(super) fn orbit_angles(&self, t: f64, x: &FormationState<A::State>, geometry: &mut Geometry<A::Frame>) {
         let n = x.aircraft.len();
         let chunk = self.chunk(n);
@@ -187,6 +188,7 @@ impl<A: Aircraft> Formation<A> {
     /// have the formation's size. The rates in one range: the one-thread RK4 step and Model
     /// Exchange (which never starts the pool) take it; the pooled step has its own regions
     /// (`pooled_step.rs`).
+    #[inline]
     pub(super) fn derivative_into(
         &self,
         t: f64,

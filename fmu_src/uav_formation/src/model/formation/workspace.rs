@@ -52,11 +52,18 @@ impl<F> Default for Geometry<F> {
 impl<F: Copy + Default> Geometry<F> {
     /// Sized for `n` UAVs (no allocation when it already is; three comparisons, as every stage
     /// asks).
+    #[inline]
     pub(super) fn size(&mut self, n: usize) {
         let blocks = n.div_ceil(LANES);
-        if (self.frames.len(), self.flights.len(), self.angles.len()) == (n, blocks, blocks) {
-            return;
+        if (self.frames.len(), self.flights.len(), self.angles.len()) != (n, blocks, blocks) {
+            self.resize(n, blocks);
         }
+    }
+
+    /// The first stage's sizing (out of line: every other stage only compares the lengths).
+    #[cold]
+    #[inline(never)]
+    fn resize(&mut self, n: usize, blocks: usize) {
         self.flights.resize(blocks, Flight::default());
         self.frames.resize(n, F::default());
         self.angles.resize(blocks, OrbitPosition::default());
