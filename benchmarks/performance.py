@@ -11,7 +11,9 @@ One run of this script measures, side by side on the same machine:
 - the per-call floors: MovingTarget standing still (the same FMI layer with a model that does
   nothing per step) and `floor_fmu.c`, a C library whose doStep only advances its time (fmpy's
   own cost per call), and from it the cost inside fmi2DoStep per UAV-step at every N (the loop's
-  time less the floor's per call) with its largest over smallest (the flatness goal);
+  time less the floor's per call) with its largest over smallest (the flatness goal), and the
+  same from rounds that run every size's kinematic loop once, one after the other (the sizes'
+  own rows are minutes apart, and this machine's speed moves between them);
 - the kinematic loop at the largest N with `threads` = 1 and 0 (one per core), and whether both
   end with the same bits;
 - a 900 s kinematic 4-UAV run three ways: the bare doStep loop, one point of examples/sweep.py
@@ -121,6 +123,26 @@ def fmu_loop(fmu: Path, model: str, threads: int | None = None):
     if threads is not None:
         settings[vr["threads"]] = threads
     return Loop(fmpy.extract(str(fmu)), md.guid, md.coSimulation.modelIdentifier, settings)
+
+
+def sizes_alternated(fmus: dict[int, Path], floor_ns: float, repeat: int):
+    """The kinematic doStep loop of every size in alternation (one run of each size per round,
+    `repeat` rounds, all instances alive), so that the machine's drift over the minutes between
+    the sizes' own rows hits every size alike: per size, the median over the rounds of the time
+    inside fmi2DoStep per UAV-step (the loop less the C floor's per-call time `floor_ns`)."""
+    loops = {}
+    for n, fmu in fmus.items():
+        loops[n] = (fmu_loop(fmu, "kinematic"), max(1, TARGET_UAV_STEPS["kinematic"] // (INTERNAL * n)))
+    for loop, steps in loops.values():
+        loop.run(max(1, steps // 10))  # warm up
+    inside = {n: [] for n in loops}
+    for _ in range(repeat):
+        for n, (loop, steps) in loops.items():
+            per_call = loop.run(steps) / steps * 1e9
+            inside[n].append((per_call - floor_ns) / (INTERNAL * n))
+    for loop, _ in loops.values():
+        loop.close()
+    return {n: statistics.median(v) for n, v in inside.items()}
 
 
 def threads_speedup(fmu: Path, repeat: int):
@@ -298,6 +320,10 @@ def main():
         print(f"{model}, inside fmi2DoStep (the loop less the C floor's call) per UAV-step at N = "
               + " / ".join(str(row["N"]) for row in rows) + ": " + " / ".join(f"{v:.1f}" for v in inside)
               + f" ns (largest / smallest {max(inside) / min(inside):.2f}x)")
+    alternated = sizes_alternated(fmus, floor_ns, args.repeat)
+    print("kinematic, inside fmi2DoStep per UAV-step, the sizes alternated round by round, at N = "
+          + " / ".join(str(n) for n in alternated) + ": " + " / ".join(f"{v:.1f}" for v in alternated.values())
+          + f" ns (largest / smallest {max(alternated.values()) / min(alternated.values()):.2f}x)")
     one, all_cores, ratio, same = threads
     print(f"N = {max(args.sizes)}, kinematic: threads = 1 {one:.1f} ns, threads = 0 ({os.cpu_count()} cores) "
           f"{all_cores:.1f} ns per UAV-step (medians): {one / all_cores:.2f}x, median of the rounds' ratios "
