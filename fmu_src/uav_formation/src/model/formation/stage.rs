@@ -161,7 +161,10 @@ impl<A: Aircraft> Formation<A> {
             let (cmd, _) =
                 orbit_commands_in(&self.params, &orbit, flight, c.speed_cmd, target_velocity, &env.wind, A::STEERING);
             let status = &self.status[i0..i0 + n];
-            let alive: [bool; LANES] = each_lane!(|k| k < n && status[k].alive);
+            let alive: [bool; LANES] = match n == LANES {
+                true => each_lane!(|k| status[k].alive),
+                false => each_lane!(|k| k < n && status[k].alive),
+            };
             let alive_lanes = mask!(|k| alive[k]);
             let nb = self.neighbours.block(i0 / LANES);
             // The copies' rates in lanes: zero where the UAV is lost or has no such neighbour.
