@@ -228,17 +228,7 @@ impl Aircraft for KinematicAircraft {
             return;
         }
         for (k, (x, out)) in xs.iter().zip(out).enumerate() {
-            *out = if alive[k] {
-                KinematicState {
-                    north: r.north.lane(k),
-                    east: r.east.lane(k),
-                    altitude: r.altitude.lane(k),
-                    airspeed: r.airspeed.lane(k),
-                    chi: r.chi.lane(k),
-                }
-            } else {
-                x.add_scaled(-1.0, x)
-            };
+            *out = if alive[k] { lane(k) } else { x.add_scaled(-1.0, x) };
         }
     }
 
