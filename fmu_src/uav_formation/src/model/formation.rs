@@ -20,6 +20,7 @@ use serde::{Deserialize, Serialize};
 
 mod exchange;
 mod isa;
+mod one_thread_step;
 mod pool;
 mod pooled_step;
 mod stage;

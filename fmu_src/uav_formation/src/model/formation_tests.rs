@@ -438,6 +438,68 @@ fn threads_give_the_same_bits() {
     assert!(run(2, UavModelKind::SixDof, 600, 0.5) == one, "six_dof, 2 threads");
 }
 
+/// On one thread an RK4 step is one call, its four stages in a loop over one stage state and
+/// one geometry (`one_thread_step.rs`). It performs the operations of the textbook in-place step,
+/// `integrator::rk4_step_in_place` over `derivative_into` (Model Exchange's right-hand side), in
+/// their order, so each step must give the same bits: 9 UAVs (a short last block) with one lost
+/// and its neighbours re-linked, adaptation on, wind and a moving target; the 6-DOF with gust
+/// noise; in the version `rk4_step` runs (AVX2 where the CPU has it) and in the build's baseline.
+/// A stage that read the wrong stage state, geometry or time, or combined the wrong rates, would
+/// differ.
+#[test]
+fn one_thread_step_is_the_textbook_step() {
+    use crate::model::integrator::{Rk4Buffers, rk4_step_in_place};
+    use crate::model::simulation::Simulation;
+    fn check<A: Aircraft>(f: &Formation<A>, label: &str) {
+        assert!(f.pool.get().is_none(), "{label}: one thread");
+        assert!(f.status.iter().any(|s| !s.alive), "{label}: a UAV is lost");
+        let n = f.state.aircraft.len();
+        let noise: Vec<GustNoise> = match f.aircraft.uses_gust_noise() {
+            true => (0..n).map(|i| GustNoise { u: (i as f64).sin(), v: -0.3 * i as f64, w: 1.5 }).collect(),
+            false => Vec::new(),
+        };
+        let (t, h) = (f.time, 0.01);
+        let mut ws = Workspace { noise: noise.clone(), ..Workspace::default() };
+        let mut fused = f.state.clone();
+        f.rk4_step(t, &mut fused, h, &mut ws);
+        let (mut textbook, mut buffers, mut geometry) = (f.state.clone(), Rk4Buffers::default(), Geometry::default());
+        rk4_step_in_place(t, &mut textbook, h, &mut buffers, |t, x, rate| {
+            f.derivative_into(t, x, &noise, &mut geometry, rate)
+        });
+        let bytes = |x: &FormationState<A::State>| postcard::to_allocvec(x).expect("a state serializes");
+        assert!(fused != f.state, "{label}: the step moves the state");
+        assert_eq!(bytes(&fused), bytes(&textbook), "{label}: at t = {t}");
+        // The build's baseline version (`isa.rs`; `rk4_step` runs the AVX2 one where the CPU has it).
+        let (mut baseline, mut ws) = (f.state.clone(), Workspace { noise, ..Workspace::default() });
+        f.rk4_step_in(t, &mut baseline, h, &mut ws);
+        assert_eq!(bytes(&baseline), bytes(&textbook), "{label}: the baseline version at t = {t}");
+    }
+    let env = Environment {
+        wind: Wind { north: 1.0, east: -0.5, down: 0.0 },
+        target_velocity_north: 0.8,
+        target_velocity_east: -0.4,
+        ..Environment::default()
+    };
+    for model in [UavModelKind::Kinematic, UavModelKind::SixDof] {
+        let p = FormationParams {
+            uav_model: model,
+            adaptation: AdaptationMode::Always,
+            lost_uav: 6,
+            loss_time: 0.2,
+            gusts: crate::model::params::GustIntensity::Moderate,
+            ..FormationParams::defaults(9)
+        };
+        let mut sim = Simulation::new(p, env, 0.0).expect("builds");
+        for t in [0.3, 0.5, 0.7] {
+            sim.advance(t, env);
+            match &sim {
+                Simulation::Kinematic(f) => check(f, "kinematic"),
+                Simulation::SixDof(f) => check(f, "six_dof"),
+            }
+        }
+    }
+}
+
 /// `threads` starts one pool of that many threads on the first step and keeps it (the results do
 /// not show whether the threads run: they are the same bits, `threads_give_the_same_bits`); one
 /// thread has no pool; 0 is one per core; the pool the steps run in is the one the stages use.

@@ -23,10 +23,21 @@ pub trait StateVector: Clone {
     }
 }
 
-/// `out = x + h rate` element by element (over the numbers where the state has them).
+/// `out = x + h rate` element by element (over the numbers where the state has them), in the
+/// widest version of the loop this CPU runs.
 pub fn set_scaled_slice<T: StateVector>(out: &mut [T], x: &[T], h: f64, rate: &[T]) {
     if let (Some(xs), Some(rs), Some(os)) = (T::numbers(x), T::numbers(rate), T::numbers_mut(out)) {
         return numbers::set_scaled(os, xs, h, rs);
+    }
+    set_scaled_slice_in(out, x, h, rate)
+}
+
+/// [`set_scaled_slice`] inlined into its caller, compiled for the caller's instruction set: for
+/// a caller that has chosen it already (the formation's RK4 regions, `formation/isa.rs`).
+#[inline(always)]
+pub fn set_scaled_slice_in<T: StateVector>(out: &mut [T], x: &[T], h: f64, rate: &[T]) {
+    if let (Some(xs), Some(rs), Some(os)) = (T::numbers(x), T::numbers(rate), T::numbers_mut(out)) {
+        return numbers::set_scaled_in(os, xs, h, rs);
     }
     for ((o, x), r) in out.iter_mut().zip(x).zip(rate) {
         *o = x.add_scaled(h, r);
@@ -34,11 +45,23 @@ pub fn set_scaled_slice<T: StateVector>(out: &mut [T], x: &[T], h: f64, rate: &[
 }
 
 /// `x = (((x + h1 k1) + h2 k2) + h3 k3) + h4 k4` element by element (over the numbers where the
-/// state has them): the operations of `rk4_step_at`'s last line in its order.
-pub fn add_scaled4_slice<T: StateVector>(x: &mut [T], [(h1, k1), (h2, k2), (h3, k3), (h4, k4)]: [(f64, &[T]); 4]) {
+/// state has them): the operations of `rk4_step_at`'s last line in its order, in the widest
+/// version of the loop this CPU runs.
+pub fn add_scaled4_slice<T: StateVector>(x: &mut [T], terms: [(f64, &[T]); 4]) {
+    let [(h1, k1), (h2, k2), (h3, k3), (h4, k4)] = terms;
     let numbers = (T::numbers(k1), T::numbers(k2), T::numbers(k3), T::numbers(k4));
     if let ((Some(a), Some(b), Some(c), Some(d)), Some(xs)) = (numbers, T::numbers_mut(x)) {
         return numbers::add_scaled4(xs, [(h1, a), (h2, b), (h3, c), (h4, d)]);
+    }
+    add_scaled4_slice_in(x, terms)
+}
+
+/// [`add_scaled4_slice`] inlined into its caller, like [`set_scaled_slice_in`].
+#[inline(always)]
+pub fn add_scaled4_slice_in<T: StateVector>(x: &mut [T], [(h1, k1), (h2, k2), (h3, k3), (h4, k4)]: [(f64, &[T]); 4]) {
+    let numbers = (T::numbers(k1), T::numbers(k2), T::numbers(k3), T::numbers(k4));
+    if let ((Some(a), Some(b), Some(c), Some(d)), Some(xs)) = (numbers, T::numbers_mut(x)) {
+        return numbers::add_scaled4_in(xs, [(h1, a), (h2, b), (h3, c), (h4, d)]);
     }
     for ((((x, a), b), c), d) in x.iter_mut().zip(k1).zip(k2).zip(k3).zip(k4) {
         *x = x.add_scaled(h1, a).add_scaled(h2, b).add_scaled(h3, c).add_scaled(h4, d);

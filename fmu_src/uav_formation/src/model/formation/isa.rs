@@ -11,8 +11,9 @@
 //! `std::arch::is_x86_feature_detected!` caches what the CPU has after its first use (one load
 //! and a test per call).
 
-use super::Formation;
 use super::stage::{Positions, Range};
+use super::workspace::Workspace;
+use super::{Formation, FormationState};
 use crate::model::aircraft::{Aircraft, GustNoise};
 use crate::model::phase::OrbitBlocks;
 
@@ -38,6 +39,22 @@ impl<A: Aircraft> Formation<A> {
         }
         self.rates_in(range, noise, angles)
     }
+
+    /// `rk4_step_in` (one RK4 step on one thread) in the widest version this CPU runs.
+    pub(super) fn rk4_step_of(
+        &self,
+        t: f64,
+        x: &mut FormationState<A::State>,
+        h: f64,
+        ws: &mut Workspace<A::State, A::Frame>,
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: `rk4_step_avx2` needs AVX2, which the CPU has (checked just above).
+            return unsafe { rk4_step_avx2(self, t, x, h, ws) };
+        }
+        self.rk4_step_in(t, x, h, ws)
+    }
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -55,4 +72,16 @@ fn rates_avx2<A: Aircraft>(
     angles: OrbitBlocks<'_>,
 ) {
     f.rates_in(range, noise, angles)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn rk4_step_avx2<A: Aircraft>(
+    f: &Formation<A>,
+    t: f64,
+    x: &mut FormationState<A::State>,
+    h: f64,
+    ws: &mut Workspace<A::State, A::Frame>,
+) {
+    f.rk4_step_in(t, x, h, ws)
 }

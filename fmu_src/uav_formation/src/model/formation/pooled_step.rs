@@ -13,8 +13,8 @@
 //!
 //! Two stage states and two geometries take turns, because a range writes the next ones while
 //! the other ranges still read the current geometry's angles. Element by element these are the
-//! operations of `integrator::rk4_step_in_place` in the same order (which one thread still runs),
-//! so the result is the same bits (`threads_give_the_same_bits`). Fewer regions matter on a
+//! operations of `integrator::rk4_step_in_place` in the same order (as the one-thread step's,
+//! `one_thread_step.rs`), so the result is the same bits (`threads_give_the_same_bits`). Fewer regions matter on a
 //! virtual machine, where waking an idle thread for each of them costs tens of microseconds,
 //! and each range's data is still in its core's cache when its next stage reads it.
 
@@ -24,7 +24,7 @@ use crate::model::aircraft::Aircraft;
 use crate::model::formation::stage::{Positions, Range};
 use crate::model::integrator::{Rk4Buffers, add_scaled4_slice, set_scaled_slice};
 use crate::model::lanes::LANES;
-use crate::model::phase::{DesiredCopies, OrbitBlocks};
+use crate::model::phase::OrbitBlocks;
 use rayon::ThreadPool;
 use rayon::prelude::*;
 
@@ -42,15 +42,6 @@ struct Advance<'a, S, F> {
     target: (f64, f64),
 }
 
-/// Sized for `n` UAVs like `x` (no allocation when it already is; every element is overwritten
-/// before it is read).
-fn size_like<S: Clone>(buffer: &mut FormationState<S>, x: &FormationState<S>) {
-    if buffer.aircraft.len() != x.aircraft.len() {
-        buffer.aircraft.clone_from(&x.aircraft);
-    }
-    buffer.copies.resize(x.copies.len(), DesiredCopies { next: 0.0, prev: 0.0 });
-}
-
 impl<A: Aircraft> Formation<A> {
     /// One RK4 step of `h` from `x` at `t` on `pool`, in the five regions of the module's list.
     pub(super) fn rk4_step_pooled(
@@ -64,7 +55,7 @@ impl<A: Aircraft> Formation<A> {
         let Workspace { rk4, geometry, spare_stage, spare_geometry, noise } = ws;
         let Rk4Buffers { rates: [k1, k2, k3, k4], stage } = rk4;
         for buffer in [&mut *k1, &mut *k2, &mut *k3, &mut *k4, &mut *stage, &mut *spare_stage] {
-            size_like(buffer, x);
+            buffer.size_like(x);
         }
         let n = x.aircraft.len();
         spare_geometry.size(n);

@@ -10,7 +10,6 @@ use super::workspace::{Geometry, Workspace};
 use super::{Formation, FormationState};
 use crate::model::aircraft::{Aircraft, GustNoise};
 use crate::model::guidance::{Flight, orbit_commands_in};
-use crate::model::integrator::rk4_step_in_place;
 use crate::model::lanes::{F64x4, LANES, Real};
 use crate::model::phase::{
     Coordination, CoordinationLanes, DesiredCopies, Neighbour, OrbitBlocks, OrbitPosition, adaptation_rate,
@@ -188,9 +187,9 @@ impl<A: Aircraft> Formation<A> {
     /// Right-hand side of the whole formation at time `t` under the step's gust noise (`noise[i]`
     /// for UAV i; empty = none), written into `rate`, with the stage's geometry in `geometry`:
     /// lost UAVs (gust filters included) and their copies are frozen. No allocation once both
-    /// have the formation's size. The rates in one range: the one-thread RK4 step and Model
-    /// Exchange (which never starts the pool) take it; the pooled step has its own regions
-    /// (`pooled_step.rs`).
+    /// have the formation's size. The rates in one range: Model Exchange (which never starts the
+    /// pool) takes it, and it is the textbook stage the RK4 steps are tested against; the steps
+    /// have their own loops (`one_thread_step.rs`, `pooled_step.rs`).
     #[inline]
     pub(super) fn derivative_into(
         &self,
@@ -223,9 +222,11 @@ impl<A: Aircraft> Formation<A> {
 }
 
 impl<A: Aircraft> Formation<A> {
-    /// One RK4 step of `h` from `x` at `t`, in place: `integrator::rk4_step_in_place` on one
-    /// thread; on the formation's pool the same operations in five parallel regions
-    /// (`pooled_step.rs`), so the result is the same bits (`threads_give_the_same_bits`).
+    /// One RK4 step of `h` from `x` at `t`, in place: on one thread in one call
+    /// (`one_thread_step.rs`); on the formation's pool in five parallel regions
+    /// (`pooled_step.rs`). Both perform the operations of `integrator::rk4_step_in_place` over
+    /// `derivative_into`, in their order, so the result is the same bits
+    /// (`one_thread_step_is_the_textbook_step`, `threads_give_the_same_bits`).
     pub(super) fn rk4_step(
         &self,
         t: f64,
@@ -235,10 +236,7 @@ impl<A: Aircraft> Formation<A> {
     ) {
         match self.pool.get() {
             Some(pool) => self.rk4_step_pooled(pool, t, x, h, ws),
-            None => {
-                let Workspace { rk4, geometry, noise, .. } = ws;
-                rk4_step_in_place(t, x, h, rk4, |t, x, rate| self.derivative_into(t, x, noise, geometry, rate))
-            }
+            None => self.rk4_step_of(t, x, h, ws),
         }
     }
 }

@@ -16,6 +16,20 @@ impl<S> Default for FormationState<S> {
     }
 }
 
+impl<S: Clone> FormationState<S> {
+    /// Sized for as many UAVs as `x` (no allocation when it already is; every element is
+    /// overwritten before it is read).
+    #[inline]
+    pub(super) fn size_like(&mut self, x: &Self) {
+        if self.aircraft.len() != x.aircraft.len() {
+            self.aircraft.clone_from(&x.aircraft);
+        }
+        if self.copies.len() != x.copies.len() {
+            self.copies.resize(x.copies.len(), crate::model::phase::DesiredCopies { next: 0.0, prev: 0.0 });
+        }
+    }
+}
+
 impl<S: crate::model::integrator::StateVector> StateBuffer for FormationState<S> {
     fn set_scaled(&mut self, x: &Self, h: f64, rate: &Self) {
         self.aircraft.set_scaled(&x.aircraft, h, &rate.aircraft);
