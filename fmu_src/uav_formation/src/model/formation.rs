@@ -105,6 +105,14 @@ pub struct Formation<A: Aircraft> {
     pool: Pool,
 }
 
+/// One range of UAVs of `Formation::update_outputs`: UAVs `lo..lo + slots.len()`, where their
+/// outputs go and their unorbitable flags.
+struct OutputsRange<'a> {
+    lo: usize,
+    slots: &'a mut [UavOutputs],
+    flags: &'a mut [bool],
+}
+
 /// Something that happened in a step, for the FMU's `logEvents` category; times are model
 /// times (start time + elapsed).
 #[derive(Clone, Debug, PartialEq)]
@@ -407,26 +415,17 @@ impl<A: Aircraft> Formation<A> {
         rate
     }
 
-    /// The outputs at the current time, and the unorbitable flags (checked at every
-    /// communication point, loss instants and re-tunings included).
-    fn update_outputs(&mut self) {
-        let mut geometry = std::mem::take(&mut self.workspace.geometry);
-        self.orbit_angles(self.time, &self.state, &mut geometry);
-        let n = self.status.len();
-        let mut uavs = std::mem::take(&mut self.outputs.uavs);
-        uavs.resize(n, UavOutputs::default());
-        // Each UAV's outputs and whether its target could be orbited (in the ranges of the
-        // threads, when there are any); then, in index order, what sums or stamps over them.
-        let mut unorbitable = std::mem::take(&mut geometry.unorbitable);
-        unorbitable.clear();
-        unorbitable.resize(n, false);
-        let angles = OrbitBlocks(&geometry.angles);
-        // The outputs of the UAVs i0..i0 + slots.len() of one block of lanes and whether their
-        // target could be orbited: the coordination (with Model Exchange's error branches, UAV by
-        // UAV) and the commands in lanes, the stage's operations, and the aircraft's
-        // `kinematics_block` and `report_block`; the same bits as `coordination`, `commands`,
-        // `kinematics` and `report` one UAV at a time.
-        let fill_block = |i0: usize, slots: &mut [UavOutputs], flags: &mut [bool]| {
+    /// The outputs of the UAVs `lo..lo + slots.len()` (one range) and whether their target could
+    /// be orbited, block by block of lanes: the coordination (with Model Exchange's error
+    /// branches, UAV by UAV) and the commands in lanes, the stage's operations, and the
+    /// aircraft's `kinematics_block` and `report_block`; the same bits as `coordination`,
+    /// `commands`, `kinematics` and `report` one UAV at a time. Inlined into both versions of
+    /// `formation/isa.rs`.
+    #[inline(always)]
+    fn outputs_in(&self, range: OutputsRange<'_>, angles: OrbitBlocks<'_>) {
+        let OutputsRange { lo, slots, flags } = range;
+        for (b, (slots, flags)) in slots.chunks_mut(LANES).zip(flags.chunks_mut(LANES)).enumerate() {
+            let i0 = lo + b * LANES;
             let (n, wind) = (slots.len(), self.environment.wind);
             let (xs, copies) = (&self.state.aircraft[i0..i0 + n], &self.state.copies[i0..i0 + n]);
             let c = self.coordination_lanes(i0, n, angles, copies);
@@ -462,14 +461,27 @@ impl<A: Aircraft> Formation<A> {
                     alive: true,
                 };
             }
-        };
-        // The stage's ranges (one on one thread; a multiple of the lane width otherwise), block
-        // by block within each.
+        }
+    }
+
+    /// The outputs at the current time, and the unorbitable flags (checked at every
+    /// communication point, loss instants and re-tunings included).
+    fn update_outputs(&mut self) {
+        let mut geometry = std::mem::take(&mut self.workspace.geometry);
+        self.orbit_angles(self.time, &self.state, &mut geometry);
+        let n = self.status.len();
+        let mut uavs = std::mem::take(&mut self.outputs.uavs);
+        uavs.resize(n, UavOutputs::default());
+        // Each UAV's outputs and whether its target could be orbited (in the ranges of the
+        // threads, when there are any); then, in index order, what sums or stamps over them.
+        let mut unorbitable = std::mem::take(&mut geometry.unorbitable);
+        unorbitable.clear();
+        unorbitable.resize(n, false);
+        let angles = OrbitBlocks(&geometry.angles);
+        // Each range's outputs (one range on one thread; a multiple of the lane width otherwise).
         let chunk = self.chunk(n);
         let range = |j: usize, slots: &mut [UavOutputs], flags: &mut [bool]| {
-            for (b, (s, f)) in slots.chunks_mut(LANES).zip(flags.chunks_mut(LANES)).enumerate() {
-                fill_block(j * chunk + b * LANES, s, f);
-            }
+            self.outputs_of(OutputsRange { lo: j * chunk, slots, flags }, angles)
         };
         match self.pool.get() {
             Some(pool) => pool.install(|| {

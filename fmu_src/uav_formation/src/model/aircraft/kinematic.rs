@@ -237,7 +237,9 @@ impl Aircraft for KinematicAircraft {
         Kinematics { course, groundspeed, ..self.stage_kinematics(x, wind).0 }
     }
 
-    /// `kinematics` in lanes: the same operations, so the same values.
+    /// `kinematics` in lanes: the same operations, so the same values. Inlined into the
+    /// formation's outputs (and their AVX2 version: `formation/isa.rs`).
+    #[inline(always)]
     fn kinematics_block(&self, xs: &[KinematicState], wind: &Wind) -> [Kinematics; LANES] {
         let n = xs.len();
         let x = Self::lanes_of(xs);
@@ -292,7 +294,9 @@ impl Aircraft for KinematicAircraft {
     }
 
     /// `report` with the heading and climb rates in lanes (the same operations, so the same
-    /// values); the angles of each lane through libm as in `report`.
+    /// values); the angles of each lane through libm as in `report`. Inlined like
+    /// `kinematics_block`.
+    #[inline(always)]
     fn report_block(
         &self,
         xs: &[KinematicState],

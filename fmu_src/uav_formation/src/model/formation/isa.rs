@@ -13,7 +13,7 @@
 
 use super::stage::{Positions, Range};
 use super::workspace::Workspace;
-use super::{Formation, FormationState};
+use super::{Formation, FormationState, OutputsRange};
 use crate::model::aircraft::{Aircraft, GustNoise};
 use crate::model::phase::OrbitBlocks;
 
@@ -38,6 +38,16 @@ impl<A: Aircraft> Formation<A> {
             return unsafe { rates_avx2(self, range, noise, angles) };
         }
         self.rates_in(range, noise, angles)
+    }
+
+    /// `outputs_in` (one range of `update_outputs`) in the widest version this CPU runs.
+    pub(super) fn outputs_of(&self, range: OutputsRange<'_>, angles: OrbitBlocks<'_>) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: `outputs_avx2` needs AVX2, which the CPU has (checked just above).
+            return unsafe { outputs_avx2(self, range, angles) };
+        }
+        self.outputs_in(range, angles)
     }
 
     /// `rk4_step_in` (one RK4 step on one thread) in the widest version this CPU runs.
@@ -84,4 +94,10 @@ fn rk4_step_avx2<A: Aircraft>(
     ws: &mut Workspace<A::State, A::Frame>,
 ) {
     f.rk4_step_in(t, x, h, ws)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn outputs_avx2<A: Aircraft>(f: &Formation<A>, range: OutputsRange<'_>, angles: OrbitBlocks<'_>) {
+    f.outputs_in(range, angles)
 }
