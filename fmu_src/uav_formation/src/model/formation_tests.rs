@@ -654,7 +654,7 @@ fn the_stage_in_lanes_is_the_scalar_derivative_bit_for_bit() {
 
 /// The stage's AVX2 version (isa.rs, what `derivative_into` runs on a CPU that has AVX2, as
 /// this test machine does) gives the bits of the baseline version (`positions_in`, `rates_in`
-/// compiled for the build's baseline, called directly here): the same IEEE operations, four or
+/// and the outputs' `outputs_in` compiled for the build's baseline, called directly here): the same IEEE operations, four or
 /// two lanes per instruction. 9 UAVs (two blocks and one lane), a loss, adaptation on, wind and a
 /// moving target; the kinematic model (whose rates are in lanes) and the 6-DOF.
 #[test]
@@ -690,6 +690,13 @@ fn the_avx2_stage_gives_the_baseline_bits() {
         f.rates_in(range, &[], OrbitBlocks(&angles));
         assert_eq!(format!("{:?}", rates), format!("{:?}", rate.aircraft), "the aircraft rates");
         assert_eq!(format!("{:?}", copy_rates), format!("{:?}", rate.copies), "the copies' rates");
+        // The outputs (`update_outputs`' ranges), in the version it runs and in the baseline's.
+        let (mut fast, mut fast_flags) = (vec![UavOutputs::default(); n], vec![false; n]);
+        let (mut base, mut base_flags) = (fast.clone(), fast_flags.clone());
+        f.outputs_of(OutputsRange { lo: 0, slots: &mut fast, flags: &mut fast_flags }, OrbitBlocks(&angles));
+        f.outputs_in(OutputsRange { lo: 0, slots: &mut base, flags: &mut base_flags }, OrbitBlocks(&angles));
+        assert!(fast.iter().filter(|u| u.alive).count() == n - 1, "the outputs of every UAV but the lost one");
+        assert_eq!(format!("{fast:?} {fast_flags:?}"), format!("{base:?} {base_flags:?}"), "the outputs");
     }
     let env = Environment {
         target_velocity_north: -1.0,
