@@ -105,6 +105,14 @@ pub struct Formation<A: Aircraft> {
     pool: Pool,
 }
 
+/// `Formation::pending_events`.
+struct PendingEvents {
+    /// The earliest pending event strictly after the current time, where a step must stop.
+    next: Option<f64>,
+    /// The earliest of all, due ones included.
+    earliest: Option<f64>,
+}
+
 /// One range of UAVs of `Formation::update_outputs`: UAVs `lo..lo + slots.len()`, where their
 /// outputs go and their unorbitable flags.
 struct OutputsRange<'a> {
@@ -278,11 +286,12 @@ impl<A: Aircraft> Formation<A> {
         let h = self.params.step_size;
         // Taken out for the loop, so that the right-hand side can borrow the formation.
         let mut ws = std::mem::take(&mut self.workspace);
+        let mut pending = self.pending_events();
         while self.time < t_end {
-            let stop = self.next_event_time().map_or(t_end, |te| te.min(t_end));
+            let stop = pending.next.map_or(t_end, |te| te.min(t_end));
             // A full step, or the rest up to `stop` when that is shorter, or longer only by a
             // sliver left by floating-point drift (merged into this step rather than taken alone).
-            // dt > 0: stop > time (the loop's condition, and `next_event_time` only returns
+            // dt > 0: stop > time (the loop's condition, and `pending_events` puts only
             // events after it), so stop - time is positive, and so is h.
             let dt = if stop - (self.time + h) <= TIME_EPS * h.max(stop.abs()) { stop - self.time } else { h };
             self.draw_gust_noise(dt, &mut ws.noise);
@@ -292,7 +301,13 @@ impl<A: Aircraft> Formation<A> {
             // Exactly on `stop` when the step ends there: time + (stop - time) can miss it by an
             // ulp (when time < stop / 2 the difference is rounded).
             self.time = if self.time + dt >= stop { stop } else { self.time + dt };
-            self.fire_due_events(events);
+            // Events change only when one fires, and `fire_due_events` has work only once the
+            // earliest pending one is due (`is_due` holds for every earlier time too): no scan of
+            // the UAVs after every step.
+            if pending.earliest.is_some_and(|t| self.is_due(t)) {
+                self.fire_due_events(events);
+                pending = self.pending_events();
+            }
         }
         self.workspace = ws;
     }
@@ -324,15 +339,24 @@ impl<A: Aircraft> Formation<A> {
         self.params.loss_time - self.start_time
     }
 
-    /// The earliest pending event strictly after the current time.
-    fn next_event_time(&self) -> Option<f64> {
+    /// The times of the pending events (the scheduled loss, the detections of losses): the
+    /// earliest strictly after the current time, and the earliest of all.
+    fn pending_events(&self) -> PendingEvents {
         let scheduled = self.pending_loss().map(|_| self.scheduled_loss_time());
         let detections = self
             .status
             .iter()
             .filter(|s| s.linked && !s.alive)
             .filter_map(|s| s.lost_at.map(|t| t + self.params.detection_delay));
-        scheduled.into_iter().chain(detections).filter(|&t| t > self.time).reduce(f64::min)
+        let earliest = |e: Option<f64>, t: f64| Some(e.map_or(t, |e| e.min(t)));
+        let mut pending = PendingEvents { next: None, earliest: None };
+        for t in scheduled.into_iter().chain(detections) {
+            pending.earliest = earliest(pending.earliest, t);
+            if t > self.time {
+                pending.next = earliest(pending.next, t);
+            }
+        }
+        pending
     }
 
     fn is_due(&self, t: f64) -> bool {

@@ -54,7 +54,7 @@ fn advance_to<A: Aircraft>(f: &mut Formation<A>, t_end: f64, step: f64, extra: &
 // Events between communication points
 
 /// A loss at 300.005 s and its detection at 320.008 s lie between the 0.5 s communication points
-/// and off the 0.01 s RK4 grid. The integrator must stop exactly on each (`next_event_time`) and
+/// and off the 0.01 s RK4 grid. The integrator must stop exactly on each (`pending_events`) and
 /// go on from there, which is what it does when the master puts a communication point there:
 /// both runs then perform the same operations (the target is still, so the step start that
 /// differs between them does not enter), and they agree bit for bit, states and outputs, at
@@ -169,25 +169,29 @@ fn without_a_lost_uav_the_loss_time_changes_nothing() {
     assert!(a.status().iter().all(|s| s.alive && s.linked));
 }
 
-/// `next_event_time` is the earliest pending event *strictly after* the current time: the
+/// `pending_events().next` is the earliest pending event *strictly after* the current time: the
 /// integrator's next stop must lie ahead of it. In a run every event due at the current time has
 /// already fired (at construction, in `lose_now` and at each step's end), so the integrator never
 /// shows it one at the current time; here the formation is set up with one on purpose, a loss and
 /// then a detection exactly at the current time, which must not be returned, while a later one
-/// must. (A `>=` in the filter returns the current time, a step of zero length.)
+/// must. (A `>=` in the filter returns the current time, a step of zero length.) Such an event is
+/// the earliest of all (`earliest`: what tells the integrator that `fire_due_events` has work).
 #[test]
 fn the_next_event_lies_strictly_after_the_current_time() {
     let mut f = start(FormationParams { lost_uav: 2, loss_time: 100.0, detection_delay: 5.0, ..kinematic(4) });
     advance_to(&mut f, 50.0, 0.5, &[]);
-    assert_eq!(f.next_event_time(), Some(100.0));
+    assert_eq!(f.pending_events().next, Some(100.0));
     f.params.loss_time = f.time;
-    assert_eq!(f.next_event_time(), None, "a pending loss at the current time is not ahead");
+    assert_eq!(f.pending_events().next, None, "a pending loss at the current time is not ahead");
+    assert_eq!(f.pending_events().earliest, Some(f.time), "but it is pending");
     f.params.loss_time = 100.0;
     f.scheduled_loss_done = true;
     f.status[1] = UavStatus { alive: false, lost_at: Some(f.time - 5.0), linked: true };
-    assert_eq!(f.next_event_time(), None, "a pending detection at the current time is not ahead");
+    assert_eq!(f.pending_events().next, None, "a pending detection at the current time is not ahead");
+    assert_eq!(f.pending_events().earliest, Some(f.time), "but it is pending");
     f.status[1].lost_at = Some(f.time - 2.0);
-    assert_eq!(f.next_event_time(), Some(53.0));
+    assert_eq!(f.pending_events().next, Some(53.0));
+    assert_eq!(f.pending_events().earliest, Some(53.0));
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -140,6 +140,6 @@ impl Formation<KinematicAircraft> {
         // A state event: every error back into (-pi, pi] (the switch happens here).
         self.branches = Some(self.current_errors().into_iter().map(|(n, p)| (wrap(n), wrap(p))).collect());
         self.update_outputs();
-        self.next_event_time()
+        self.pending_events().next
     }
 }
