@@ -24,7 +24,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct UavFormation {
     sim: Simulation,
-    /// Model Exchange: the UAVs whose unorbitable warning was given.
+    /// The UAVs whose unorbitable warning was given (`warn_unorbitable`).
     warned_unorbitable: Vec<bool>,
 }
 
@@ -37,8 +37,7 @@ impl UavFormation {
         let mut events = Vec::new();
         run.apply_failures(settings, &mut events);
         log_events(log, &events);
-        warn_unorbitable(log, &run.sim, &vec![None; settings.failed.len()]);
-        run.warned_unorbitable = run.sim.unorbitable().iter().map(Option::is_some).collect();
+        warn_unorbitable(log, &run.sim, &mut run.warned_unorbitable);
         Ok(run)
     }
 
@@ -97,10 +96,12 @@ fn log_events(log: &mut dyn EventLog, events: &[FormationEvent]) {
 }
 
 /// Warns once per UAV when it first cannot orbit the target (the target, relative to the wind,
-/// is too fast for its airspeed); `before` are the flags at the start of the call.
-fn warn_unorbitable(log: &mut dyn EventLog, sim: &Simulation, before: &[Option<f64>]) {
-    for (uav, (now, then)) in sim.unorbitable().iter().zip(before).enumerate() {
-        if let (Some(t), None) = (now, then) {
+/// is too fast for its airspeed): for each flag the formation has set (`Simulation::unorbitable`,
+/// which it sets once and keeps) that `warned` does not show yet, and marks it warned. No
+/// allocation: a step of 10,000 UAVs copied their flags before.
+fn warn_unorbitable(log: &mut dyn EventLog, sim: &Simulation, warned: &mut [bool]) {
+    for (uav, (flag, warned)) in sim.unorbitable().iter().zip(warned).enumerate() {
+        if let (Some(t), false) = (flag, *warned) {
             log.log(
                 LogKind::Warning,
                 format_args!(
@@ -109,6 +110,7 @@ fn warn_unorbitable(log: &mut dyn EventLog, sim: &Simulation, before: &[Option<f
                     uav + 1
                 ),
             );
+            *warned = true;
         }
     }
 }
@@ -220,11 +222,10 @@ impl Model for UavFormation {
             }));
         }
         let mut events = Vec::new();
-        let unorbitable = self.sim.unorbitable().to_vec();
         self.apply_failures(settings, &mut events);
         events.extend(self.sim.advance(elapsed_end, settings.environment));
         log_events(log, &events);
-        warn_unorbitable(log, &self.sim, &unorbitable);
+        warn_unorbitable(log, &self.sim, &mut self.warned_unorbitable);
         match first_non_finite(self.sim.outputs()) {
             Some(what) => {
                 Err(StepError::Failed(FormationError::Diverged { time: self.sim.start_time() + elapsed_end, what }))
@@ -289,14 +290,7 @@ impl Model for UavFormation {
             f.exchange_accept();
         }
         // The flags were set when the accepted point was evaluated; warn once per UAV.
-        let flagged = self.sim.unorbitable().to_vec();
-        let before: Vec<Option<f64>> = flagged
-            .iter()
-            .zip(&self.warned_unorbitable)
-            .map(|(now, &warned)| if warned { *now } else { None })
-            .collect();
-        warn_unorbitable(log, &self.sim, &before);
-        self.warned_unorbitable = flagged.iter().map(Option::is_some).collect();
+        warn_unorbitable(log, &self.sim, &mut self.warned_unorbitable);
     }
 
     /// The derivative of UAV i's states depends on its own states, on the positions of every
