@@ -58,6 +58,43 @@ struct Fmu {
     _callbacks: Box<fmi2CallbackFunctions>,
 }
 
+/// Model Exchange warns of an unorbitable target at the integrator's completed steps, once per
+/// UAV (as fmi2DoStep does in co-simulation): the target becomes faster than the aircraft
+/// between two points, then two completed steps.
+#[test]
+fn model_exchange_warns_of_an_unorbitable_target_once_per_uav() {
+    let cb = Box::new(callbacks());
+    let (n, g) = (CString::new("me-too-fast").unwrap(), CString::new(this_guid()).unwrap());
+    let c = unsafe { fmi2Instantiate(n.as_ptr(), fmi2Type_fmi2ModelExchange, g.as_ptr(), null(), &*cb, 0, 0) };
+    assert!(!c.is_null(), "{:?}", messages("me-too-fast"));
+    let table = Table::<UavFormation>::of(UAVS);
+    let vr = |name: &str| table.find(name).expect(name).vr;
+    let warnings = || messages("me-too-fast").into_iter().filter(|m| m.contains("cannot orbit the target")).count();
+    let cat = CString::new("logStatusWarning").unwrap();
+    unsafe {
+        assert_eq!(fmi2SetDebugLogging(c, 1, 1, &cat.as_ptr()), OK);
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), OK);
+        assert_eq!(fmi2EnterInitializationMode(c), OK);
+        assert_eq!(fmi2SetInteger(c, &vr("uav_model"), 1, &1), OK);
+        assert_eq!(fmi2ExitInitializationMode(c), OK);
+        let mut info = std::mem::zeroed::<fmi2EventInfo>();
+        assert_eq!(fmi2NewDiscreteStates(c, &mut info), OK);
+        assert_eq!(fmi2EnterContinuousTimeMode(c), OK);
+        let (mut enter, mut stop) = (1, 1);
+        let before = warnings();
+        // The target speeds up between two of the integrator's points.
+        assert_eq!(fmi2SetReal(c, &vr("target_velocity_north"), 1, &16.0), OK);
+        assert_eq!(fmi2SetTime(c, 0.01), OK);
+        assert_eq!(fmi2CompletedIntegratorStep(c, 1, &mut enter, &mut stop), fmi2Status_fmi2Warning);
+        assert_eq!((enter, stop), (0, 0), "no event, no termination");
+        assert_eq!(warnings() - before, N, "one warning per UAV");
+        assert_eq!(fmi2SetTime(c, 0.02), OK);
+        assert_eq!(fmi2CompletedIntegratorStep(c, 1, &mut enter, &mut stop), OK, "once, not at every step");
+        assert_eq!(warnings() - before, N);
+        fmi2FreeInstance(c);
+    }
+}
+
 const N: usize = UAVS.0;
 
 fn this_guid() -> String {

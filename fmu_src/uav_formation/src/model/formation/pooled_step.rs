@@ -47,12 +47,12 @@ impl<A: Aircraft> Formation<A> {
     pub(super) fn rk4_step_pooled(
         &self,
         pool: &ThreadPool,
-        t: f64,
+        (t, t_next): (f64, f64),
         x: &mut FormationState<A::State>,
         h: f64,
         ws: &mut Workspace<A::State, A::Frame>,
     ) {
-        let Workspace { rk4, geometry, spare_stage, spare_geometry, noise } = ws;
+        let Workspace { rk4, geometry, spare_stage, spare_geometry, noise, positions_at } = ws;
         let Rk4Buffers { rates: [k1, k2, k3, k4], stage } = rk4;
         for buffer in [&mut *k1, &mut *k2, &mut *k3, &mut *k4, &mut *stage, &mut *spare_stage] {
             buffer.size_like(x);
@@ -102,8 +102,10 @@ impl<A: Aircraft> Formation<A> {
                 })
             })
         };
-        // 1. positions of x.
-        self.orbit_angles(t, x, geo_a);
+        // 1. positions of x, unless the last step's region 5 left them in geometry A.
+        if positions_at.take() != Some(t.to_bits()) {
+            self.orbit_angles(t, x, geo_a);
+        }
         // 2-4.
         let (half, t_half) = (0.5 * h, t + 0.5 * h);
         advance(Advance { x, cur: x, geo: geo_a, k: k1, c: half, out: stage, next: geo_b, target: target(t_half) });
@@ -127,9 +129,10 @@ impl<A: Aircraft> Formation<A> {
             next: geo_b,
             target: target(t + h),
         });
-        // 5. rates k4 of stage A, and the step's end.
+        // 5. rates k4 of stage A, the step's end, and its positions at `t_next` into geometry A
+        //    (last read by region 4): the next step's region 1, or the outputs'.
         let (h1, h2, h3, h4) = (h / 6.0, h / 3.0, h / 3.0, h / 6.0);
-        let (cur, geo) = (&*stage, &*geo_b);
+        let (cur, geo, end_target) = (&*stage, &*geo_b, target(t_next));
         let ranges = (
             (cur.aircraft.par_chunks(chunk), cur.copies.par_chunks(chunk)),
             (geo.flights.par_chunks(chunk / LANES), geo.frames.par_chunks(chunk)),
@@ -137,10 +140,16 @@ impl<A: Aircraft> Formation<A> {
             (x.aircraft.par_chunks_mut(chunk), x.copies.par_chunks_mut(chunk)),
             (k1.aircraft.par_chunks(chunk), k2.aircraft.par_chunks(chunk), k3.aircraft.par_chunks(chunk)),
             (k1.copies.par_chunks(chunk), k2.copies.par_chunks(chunk), k3.copies.par_chunks(chunk)),
+            (
+                geo_a.flights.par_chunks_mut(chunk / LANES),
+                geo_a.frames.par_chunks_mut(chunk),
+                geo_a.angles.par_chunks_mut(chunk / LANES),
+            ),
         );
         pool.install(|| {
             ranges.into_par_iter().enumerate().for_each(|(j, r)| {
-                let ((xs, copies), (flights, frames), (rates, copy_rates), (x_a, x_c), (a1, a2, a3), (c1, c2, c3)) = r;
+                let ((xs, copies), (flights, frames), (rates, copy_rates), (x_a, x_c), (a1, a2, a3), (c1, c2, c3), end) =
+                    r;
                 let range = Range {
                     lo: j * chunk,
                     xs,
@@ -153,7 +162,10 @@ impl<A: Aircraft> Formation<A> {
                 self.rates_of(range, noise, OrbitBlocks(&geo.angles));
                 add_scaled4_slice(x_a, [(h1, a1), (h2, a2), (h3, a3), (h4, rates)]);
                 add_scaled4_slice(x_c, [(h1, c1), (h2, c2), (h3, c3), (h4, copy_rates)]);
+                let (flights, frames, angles) = end;
+                self.positions_of(Positions { xs: x_a, flights, frames, angles }, end_target);
             })
         });
+        *positions_at = Some(t_next.to_bits());
     }
 }

@@ -227,15 +227,17 @@ impl<A: Aircraft> Formation<A> {
     /// (`pooled_step.rs`). Both perform the operations of `integrator::rk4_step_in_place` over
     /// `derivative_into`, in their order, so the result is the same bits
     /// (`one_thread_step_is_the_textbook_step`, `threads_give_the_same_bits`).
+    /// `t_next` is the time the next step starts at (`t + h`, or the stop it lands on), for
+    /// which the pooled step computes the end state's positions.
     pub(super) fn rk4_step(
         &self,
-        t: f64,
+        (t, t_next): (f64, f64),
         x: &mut FormationState<A::State>,
         h: f64,
         ws: &mut Workspace<A::State, A::Frame>,
     ) {
         match self.pool.get() {
-            Some(pool) => self.rk4_step_pooled(pool, t, x, h, ws),
+            Some(pool) => self.rk4_step_pooled(pool, (t, t_next), x, h, ws),
             None => self.rk4_step_of(t, x, h, ws),
         }
     }

@@ -94,6 +94,11 @@ pub(super) struct Workspace<S, F> {
     pub(super) spare_geometry: Geometry<F>,
     /// The step's gust noise, one entry per UAV (empty without gusts).
     pub(super) noise: Vec<GustNoise>,
+    /// The time (its bits) of the state whose kinematics and orbit positions `geometry` holds,
+    /// when the pooled step's last region computed them for the next step's start
+    /// (`pooled_step.rs`); `None` when it does not. Valid within one `integrate_to` (one
+    /// environment and step start) and for the outputs right after it.
+    pub(super) positions_at: Option<u64>,
 }
 
 impl<S, F> Default for Workspace<S, F> {
@@ -104,6 +109,7 @@ impl<S, F> Default for Workspace<S, F> {
             spare_stage: FormationState::default(),
             spare_geometry: Geometry::default(),
             noise: Vec::new(),
+            positions_at: None,
         }
     }
 }
