@@ -1,22 +1,25 @@
-//! One RK4 step on the formation's pool in five parallel regions instead of sixteen. A stage's
-//! rates need every UAV's orbit angle (the neighbours'), so the pool must wait for all of them
-//! once per stage; everything else a UAV needs is its own: the next stage state x + c k, that
-//! state's kinematics and orbit position, and at the end the accumulation of the four rates. So
-//! each range of UAVs, once it has its rates, goes on to its next stage state and that state's
+//! One RK4 step on the formation's pool in four or five parallel regions instead of sixteen. A
+//! stage's rates need every UAV's orbit angle (the neighbours'), so the pool must wait for all of
+//! them once per stage; everything else a UAV needs is its own: the next stage state x + c k,
+//! that state's kinematics and orbit position, and at the end the accumulation of the four rates.
+//! So each range of UAVs, once it has its rates, goes on to its next stage state and that state's
 //! positions in the same task, and the pool waits once per stage:
 //!
-//! 1. positions of x (the step's start) into geometry A;
+//! 1. positions of x (the step's start) into geometry A, unless the last step left them there;
 //! 2. rates k1 of x (geometry A); stage A = x + h/2 k1; its positions into geometry B;
 //! 3. rates k2 of stage A (geometry B); stage B = x + h/2 k2; positions into geometry A;
 //! 4. rates k3 of stage B (geometry A); stage A = x + h k3; positions into geometry B;
-//! 5. rates k4 of stage A (geometry B); x += h/6 k1 + h/3 k2 + h/3 k3 + h/6 k4.
+//! 5. rates k4 of stage A (geometry B); x += h/6 k1 + h/3 k2 + h/3 k3 + h/6 k4; the new x's
+//!    positions at the next step's start time into geometry A (`Workspace::positions_at`): the
+//!    next step's region 1, or the outputs' after the last step.
 //!
 //! Two stage states and two geometries take turns, because a range writes the next ones while
 //! the other ranges still read the current geometry's angles. Element by element these are the
 //! operations of `integrator::rk4_step_in_place` in the same order (as the one-thread step's,
-//! `one_thread_step.rs`), so the result is the same bits (`threads_give_the_same_bits`). Fewer regions matter on a
-//! virtual machine, where waking an idle thread for each of them costs tens of microseconds,
-//! and each range's data is still in its core's cache when its next stage reads it.
+//! `one_thread_step.rs`), so the result is the same bits (`threads_give_the_same_bits`). Fewer
+//! regions matter on a virtual machine, where waking an idle thread for each of them costs tens
+//! of microseconds, and each range's data is still in its core's cache when its next stage reads
+//! it.
 
 use super::workspace::{Geometry, Workspace};
 use super::{Formation, FormationState};
