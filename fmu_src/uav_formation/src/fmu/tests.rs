@@ -58,43 +58,6 @@ struct Fmu {
     _callbacks: Box<fmi2CallbackFunctions>,
 }
 
-/// Model Exchange warns of an unorbitable target at the integrator's completed steps, once per
-/// UAV (as fmi2DoStep does in co-simulation): the target becomes faster than the aircraft
-/// between two points, then two completed steps.
-#[test]
-fn model_exchange_warns_of_an_unorbitable_target_once_per_uav() {
-    let cb = Box::new(callbacks());
-    let (n, g) = (CString::new("me-too-fast").unwrap(), CString::new(this_guid()).unwrap());
-    let c = unsafe { fmi2Instantiate(n.as_ptr(), fmi2Type_fmi2ModelExchange, g.as_ptr(), null(), &*cb, 0, 0) };
-    assert!(!c.is_null(), "{:?}", messages("me-too-fast"));
-    let table = Table::<UavFormation>::of(UAVS);
-    let vr = |name: &str| table.find(name).expect(name).vr;
-    let warnings = || messages("me-too-fast").into_iter().filter(|m| m.contains("cannot orbit the target")).count();
-    let cat = CString::new("logStatusWarning").unwrap();
-    unsafe {
-        assert_eq!(fmi2SetDebugLogging(c, 1, 1, &cat.as_ptr()), OK);
-        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), OK);
-        assert_eq!(fmi2EnterInitializationMode(c), OK);
-        assert_eq!(fmi2SetInteger(c, &vr("uav_model"), 1, &1), OK);
-        assert_eq!(fmi2ExitInitializationMode(c), OK);
-        let mut info = std::mem::zeroed::<fmi2EventInfo>();
-        assert_eq!(fmi2NewDiscreteStates(c, &mut info), OK);
-        assert_eq!(fmi2EnterContinuousTimeMode(c), OK);
-        let (mut enter, mut stop) = (1, 1);
-        let before = warnings();
-        // The target speeds up between two of the integrator's points.
-        assert_eq!(fmi2SetReal(c, &vr("target_velocity_north"), 1, &16.0), OK);
-        assert_eq!(fmi2SetTime(c, 0.01), OK);
-        assert_eq!(fmi2CompletedIntegratorStep(c, 1, &mut enter, &mut stop), fmi2Status_fmi2Warning);
-        assert_eq!((enter, stop), (0, 0), "no event, no termination");
-        assert_eq!(warnings() - before, N, "one warning per UAV");
-        assert_eq!(fmi2SetTime(c, 0.02), OK);
-        assert_eq!(fmi2CompletedIntegratorStep(c, 1, &mut enter, &mut stop), OK, "once, not at every step");
-        assert_eq!(warnings() - before, N);
-        fmi2FreeInstance(c);
-    }
-}
-
 const N: usize = UAVS.0;
 
 fn this_guid() -> String {
@@ -107,9 +70,19 @@ impl Fmu {
     }
 
     fn with_guid(name: &str, guid: &str) -> Option<Fmu> {
+        Self::instantiate(name, guid, fmi2Type_fmi2CoSimulation)
+    }
+
+    /// A Model Exchange instance.
+    fn model_exchange(name: &str) -> Fmu {
+        Self::instantiate(name, &this_guid(), fmi2Type_fmi2ModelExchange)
+            .unwrap_or_else(|| panic!("instantiate: {:?}", messages(name)))
+    }
+
+    fn instantiate(name: &str, guid: &str, kind: fmi2Type) -> Option<Fmu> {
         let cb = Box::new(callbacks());
         let (n, g) = (CString::new(name).unwrap(), CString::new(guid).unwrap());
-        let c = unsafe { fmi2Instantiate(n.as_ptr(), fmi2Type_fmi2CoSimulation, g.as_ptr(), null(), &*cb, 0, 0) };
+        let c = unsafe { fmi2Instantiate(n.as_ptr(), kind, g.as_ptr(), null(), &*cb, 0, 0) };
         (!c.is_null()).then(|| Fmu { c, name: name.into(), table: Table::of(UAVS), _callbacks: cb })
     }
 
@@ -603,12 +576,9 @@ fn a_diverged_integration_ends_in_the_error_state_and_reset_recovers() {
 /// same order, bit for bit, at a point the importer set; six_dof is refused with the reason.
 #[test]
 fn model_exchange_vectors_are_the_tables_variables() {
-    let cb = Box::new(callbacks());
-    let (n, g) = (CString::new("me-vectors").unwrap(), CString::new(this_guid()).unwrap());
-    let c = unsafe { fmi2Instantiate(n.as_ptr(), fmi2Type_fmi2ModelExchange, g.as_ptr(), null(), &*cb, 0, 0) };
-    assert!(!c.is_null(), "{:?}", messages("me-vectors"));
-    let table = Table::<UavFormation>::of(UAVS);
-    let vr = |name: &str| table.find(name).expect(name).vr;
+    let f = Fmu::model_exchange("me-vectors");
+    let (c, table) = (f.c, &f.table);
+    let vr = |name: &str| f.vr(name);
     let (states, derivatives) = (table.state_references(), table.derivative_references());
     let indicators = table.indicator_references();
     let nx = states.len();
@@ -652,6 +622,37 @@ fn model_exchange_vectors_are_the_tables_variables() {
         assert_eq!(fmi2GetNominalsOfContinuousStates(c, nominal.as_mut_ptr(), nx), OK);
         assert_eq!(nominal[0], 100.0, "positions are of the orbit radius' size");
         assert_eq!(fmi2GetDerivatives(c, dx.as_mut_ptr(), nx - 1), ERROR);
-        fmi2FreeInstance(c);
+    }
+}
+
+/// Model Exchange warns of an unorbitable target at the integrator's completed steps, once per
+/// UAV (as fmi2DoStep does in co-simulation): the target becomes faster than the aircraft
+/// between two points, then two completed steps.
+#[test]
+fn model_exchange_warns_of_an_unorbitable_target_once_per_uav() {
+    let f = Fmu::model_exchange("me-too-fast");
+    let (c, vr) = (f.c, |name: &str| f.vr(name));
+    let warnings = || messages("me-too-fast").into_iter().filter(|m| m.contains("cannot orbit the target")).count();
+    let cat = CString::new("logStatusWarning").unwrap();
+    unsafe {
+        assert_eq!(fmi2SetDebugLogging(c, 1, 1, &cat.as_ptr()), OK);
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), OK);
+        assert_eq!(fmi2EnterInitializationMode(c), OK);
+        assert_eq!(fmi2SetInteger(c, &vr("uav_model"), 1, &1), OK);
+        assert_eq!(fmi2ExitInitializationMode(c), OK);
+        let mut info = std::mem::zeroed::<fmi2EventInfo>();
+        assert_eq!(fmi2NewDiscreteStates(c, &mut info), OK);
+        assert_eq!(fmi2EnterContinuousTimeMode(c), OK);
+        let (mut enter, mut stop) = (1, 1);
+        let before = warnings();
+        // The target speeds up between two of the integrator's points.
+        assert_eq!(fmi2SetReal(c, &vr("target_velocity_north"), 1, &16.0), OK);
+        assert_eq!(fmi2SetTime(c, 0.01), OK);
+        assert_eq!(fmi2CompletedIntegratorStep(c, 1, &mut enter, &mut stop), fmi2Status_fmi2Warning);
+        assert_eq!((enter, stop), (0, 0), "no event, no termination");
+        assert_eq!(warnings() - before, N, "one warning per UAV");
+        assert_eq!(fmi2SetTime(c, 0.02), OK);
+        assert_eq!(fmi2CompletedIntegratorStep(c, 1, &mut enter, &mut stop), OK, "once, not at every step");
+        assert_eq!(warnings() - before, N);
     }
 }
