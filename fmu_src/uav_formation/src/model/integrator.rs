@@ -33,7 +33,8 @@ pub fn set_scaled_slice<T: StateVector>(out: &mut [T], x: &[T], h: f64, rate: &[
 }
 
 /// [`set_scaled_slice`] inlined into its caller, compiled for the caller's instruction set: for
-/// a caller that has chosen it already (the formation's RK4 regions, `formation/isa.rs`).
+/// a caller that has chosen it already (the formation's one-thread RK4 step,
+/// `formation/one_thread_step.rs`, compiled twice in `formation/isa.rs`).
 #[inline(always)]
 pub fn set_scaled_slice_in<T: StateVector>(out: &mut [T], x: &[T], h: f64, rate: &[T]) {
     if let (Some(xs), Some(rs), Some(os)) = (T::numbers(x), T::numbers(rate), T::numbers_mut(out)) {
