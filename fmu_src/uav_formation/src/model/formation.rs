@@ -286,7 +286,6 @@ impl<A: Aircraft> Formation<A> {
         let h = self.params.step_size;
         // Taken out for the loop, so that the right-hand side can borrow the formation.
         let mut ws = std::mem::take(&mut self.workspace);
-        ws.positions_at = None; // a new environment and step start
         let mut pending = self.pending_events();
         while self.time < t_end {
             let stop = pending.next.map_or(t_end, |te| te.min(t_end));
@@ -300,7 +299,7 @@ impl<A: Aircraft> Formation<A> {
             // ulp (when time < stop / 2 the difference is rounded).
             let t_next = if self.time + dt >= stop { stop } else { self.time + dt };
             let mut state = std::mem::take(&mut self.state);
-            self.rk4_step((self.time, t_next), &mut state, dt, &mut ws);
+            self.rk4_step(self.time, &mut state, dt, &mut ws);
             self.state = state;
             self.time = t_next;
             // Events change only when one fires, and `fire_due_events` has work only once the
@@ -494,10 +493,7 @@ impl<A: Aircraft> Formation<A> {
     /// communication point, loss instants and re-tunings included).
     fn update_outputs(&mut self) {
         let mut geometry = std::mem::take(&mut self.workspace.geometry);
-        // The pooled step's last region computed them already, when it ran last.
-        if self.workspace.positions_at.take() != Some(self.time.to_bits()) {
-            self.orbit_angles(self.time, &self.state, &mut geometry);
-        }
+        self.orbit_angles(self.time, &self.state, &mut geometry);
         let n = self.status.len();
         let mut uavs = std::mem::take(&mut self.outputs.uavs);
         uavs.resize(n, UavOutputs::default());

@@ -442,6 +442,41 @@ fn threads_give_the_same_bits() {
     assert!(run(2, UavModelKind::SixDof, 600, 0.5) == one, "six_dof, 2 threads");
 }
 
+/// The pooled step's windows (pooled_step.rs) reach as far as the links do: with gaps of
+/// unlinked UAVs across the ranges' borders (ranges of 256 UAVs on 2 threads), a neighbour one,
+/// three or eleven blocks away (eleven: halos longer than the ranges allow, so the step runs on one
+/// thread), in a chain and in a ring (whose closing link joins the last block to the first), the
+/// adaptation on, wind and a moving target, 2 threads give the bits of one. A halo one block too
+/// short, or a window that did not wrap round, would read stale angles at a range's edge.
+#[test]
+fn pooled_windows_reach_as_far_as_the_links() {
+    use crate::model::params::Topology;
+    use crate::model::topology::neighbours;
+    let env = Environment {
+        wind: Wind { north: 1.0, east: -0.5, down: 0.0 },
+        target_velocity_north: 0.8,
+        target_velocity_east: -0.4,
+        ..Environment::default()
+    };
+    let n = 1030;
+    for topology in [Topology::Chain, Topology::Ring] {
+        for (gap, reach) in [(0..0, 1), (250..260, 3), (500..540, 11)] {
+            let run = |threads: i32| {
+                let p = FormationParams { threads, topology, adaptation: AdaptationMode::Always, ..kinematic(n) };
+                let mut f = start(p);
+                let linked: Vec<bool> = (0..n).map(|i| !gap.contains(&i)).collect();
+                f.neighbours = neighbours(topology, &linked).into();
+                assert_eq!(f.neighbours.reach(), reach, "{topology:?}, gap {gap:?}");
+                for k in 1..=5 {
+                    f.advance(0.1 * k as f64, env);
+                }
+                fingerprint(&f)
+            };
+            assert!(run(2) == run(1), "{topology:?}, gap {gap:?}");
+        }
+    }
+}
+
 /// On one thread an RK4 step is one call, its four stages in a loop over one stage state and
 /// one geometry (`one_thread_step.rs`). It performs the operations of the textbook in-place step,
 /// `integrator::rk4_step_in_place` over `derivative_into` (Model Exchange's right-hand side), in
@@ -465,7 +500,7 @@ fn one_thread_step_is_the_textbook_step() {
         let (t, h) = (f.time, 0.01);
         let mut ws = Workspace { noise: noise.clone(), ..Workspace::default() };
         let mut fused = f.state.clone();
-        f.rk4_step((t, t + h), &mut fused, h, &mut ws);
+        f.rk4_step(t, &mut fused, h, &mut ws);
         let (mut textbook, mut buffers, mut geometry) = (f.state.clone(), Rk4Buffers::default(), Geometry::default());
         rk4_step_in_place(t, &mut textbook, h, &mut buffers, |t, x, rate| {
             f.derivative_into(t, x, &noise, &mut geometry, rate)

@@ -57,6 +57,20 @@ pub fn add_scaled4_slice<T: StateVector>(x: &mut [T], terms: [(f64, &[T]); 4]) {
     add_scaled4_slice_in(x, terms)
 }
 
+/// `out = (((x + h1 k1) + h2 k2) + h3 k3) + h4 k4` element by element: [`add_scaled4_slice`]
+/// into another buffer (the pooled step's end state, `formation/pooled_step.rs`), the same
+/// operations in the same order.
+pub fn set_sum4_slice<T: StateVector>(out: &mut [T], x: &[T], terms: [(f64, &[T]); 4]) {
+    let [(h1, k1), (h2, k2), (h3, k3), (h4, k4)] = terms;
+    let numbers = (T::numbers(k1), T::numbers(k2), T::numbers(k3), T::numbers(k4));
+    if let ((Some(a), Some(b), Some(c), Some(d)), Some(xs), Some(os)) = (numbers, T::numbers(x), T::numbers_mut(out)) {
+        return numbers::set_sum4(os, xs, [(h1, a), (h2, b), (h3, c), (h4, d)]);
+    }
+    for (((((o, x), a), b), c), d) in out.iter_mut().zip(x).zip(k1).zip(k2).zip(k3).zip(k4) {
+        *o = x.add_scaled(h1, a).add_scaled(h2, b).add_scaled(h3, c).add_scaled(h4, d);
+    }
+}
+
 /// [`add_scaled4_slice`] inlined into its caller, like [`set_scaled_slice_in`].
 #[inline(always)]
 pub fn add_scaled4_slice_in<T: StateVector>(x: &mut [T], [(h1, k1), (h2, k2), (h3, k3), (h4, k4)]: [(f64, &[T]); 4]) {
@@ -122,6 +136,32 @@ mod numbers {
         for k in n - n % WIDTH..n {
             one(&mut x[k], a[k], b[k], c[k], d[k]);
         }
+    }
+
+    /// `out = (((x + h1 a) + h2 b) + h3 c) + h4 d`, number by number (long slices: one loop).
+    #[inline(always)]
+    fn set_sum4_in(out: &mut [f64], x: &[f64], [(h1, a), (h2, b), (h3, c), (h4, d)]: [(f64, &[f64]); 4]) {
+        let n = out.len().min(x.len()).min(a.len()).min(b.len()).min(c.len()).min(d.len());
+        let (out, x, a, b, c, d) = (&mut out[..n], &x[..n], &a[..n], &b[..n], &c[..n], &d[..n]);
+        for k in 0..n {
+            out[k] = (((x[k] + h1 * a[k]) + h2 * b[k]) + h3 * c[k]) + h4 * d[k];
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn set_sum4_avx2(out: &mut [f64], x: &[f64], terms: [(f64, &[f64]); 4]) {
+        set_sum4_in(out, x, terms)
+    }
+
+    /// `out = (((x + h1 a) + h2 b) + h3 c) + h4 d`, in the widest version this CPU runs.
+    pub(super) fn set_sum4(out: &mut [f64], x: &[f64], terms: [(f64, &[f64]); 4]) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: `set_sum4_avx2` needs AVX2, which the CPU has (checked just above).
+            return unsafe { set_sum4_avx2(out, x, terms) };
+        }
+        set_sum4_in(out, x, terms)
     }
 
     #[cfg(target_arch = "x86_64")]

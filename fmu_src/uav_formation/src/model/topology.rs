@@ -42,6 +42,8 @@ pub fn neighbours(topology: Topology, linked: &[bool]) -> Vec<Neighbours> {
 pub struct Links {
     agents: Vec<Neighbours>,
     blocks: Vec<NeighbourLanes>,
+    /// The farthest any agent's neighbour is, in blocks around the ring of blocks (`reach`).
+    reach: usize,
 }
 
 /// The neighbours of agents `LANES b .. LANES b + LANES` side by side: their indices (an agent
@@ -87,7 +89,16 @@ impl From<Vec<Neighbours>> for Links {
                 }
             })
             .collect();
-        Links { agents, blocks }
+        // Around the ring of blocks: a ring's closing link joins the last block to the first.
+        let block_distance = |i: usize, j: usize| {
+            let d = (i / LANES).abs_diff(j / LANES);
+            d.min(count - d)
+        };
+        let reach = (agents.iter().enumerate())
+            .flat_map(|(i, nb)| [nb.succ, nb.pred].into_iter().flatten().map(move |j| block_distance(i, j)))
+            .max()
+            .unwrap_or(0);
+        Links { agents, blocks, reach }
     }
 }
 
@@ -109,6 +120,14 @@ impl Links {
     #[inline(always)]
     pub fn block(&self, b: usize) -> &NeighbourLanes {
         &self.blocks[b]
+    }
+
+    /// How many blocks apart an agent and its neighbours are at most, counted around the ring of
+    /// blocks (from the last block on to the first): 1 while every neighbour is in the same or
+    /// an adjacent block (the formation's order, with a few lost UAVs skipped), 0 without links.
+    /// A block's rates read nothing farther (the pooled step's halos, `pooled_step.rs`).
+    pub fn reach(&self) -> usize {
+        self.reach
     }
 }
 
@@ -180,6 +199,28 @@ mod tests {
             let bytes = postcard::to_allocvec(&links).expect("serializes");
             assert_eq!(postcard::from_bytes::<Links>(&bytes).expect("deserializes"), links);
         }
+    }
+
+    /// The reach: adjacent blocks (1) in the formation's order, a ring's closing link included;
+    /// a few lost members in a row skipped still reach the next block; eight in a row, two
+    /// blocks; no links, 0.
+    #[test]
+    fn the_reach_counts_blocks_around_the_ring() {
+        for topology in [Topology::Chain, Topology::Ring] {
+            assert_eq!(Links::from(neighbours(topology, &[true; 40])).reach(), 1, "{topology:?}");
+            let mut linked = [true; 40];
+            linked[5..9].fill(false); // 4 -> 9: blocks 1 and 2
+            assert_eq!(Links::from(neighbours(topology, &linked)).reach(), 1, "{topology:?}: 4 lost");
+            linked[9..13].fill(false); // 4 -> 13: blocks 1 and 3
+            assert_eq!(Links::from(neighbours(topology, &linked)).reach(), 2, "{topology:?}: 8 lost");
+            assert_eq!(Links::from(neighbours(topology, &[false; 40])).reach(), 0, "{topology:?}: none");
+        }
+        // A ring of 40 whose first 12 are lost: the closing link 39 -> 12 joins blocks 9 and 3,
+        // four blocks apart around the ring of ten (six the other way).
+        let mut linked = [true; 40];
+        linked[..12].fill(false);
+        assert_eq!(Links::from(neighbours(Topology::Ring, &linked)).reach(), 4);
+        assert_eq!(Links::from(neighbours(Topology::Chain, &linked)).reach(), 1);
     }
 
     /// A full ring of 2: each member is the other's successor and predecessor (two links between

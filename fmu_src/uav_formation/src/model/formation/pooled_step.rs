@@ -1,174 +1,195 @@
-//! One RK4 step on the formation's pool in four or five parallel regions instead of sixteen. A
-//! stage's rates need every UAV's orbit angle (the neighbours'), so the pool must wait for all of
-//! them once per stage; everything else a UAV needs is its own: the next stage state x + c k,
-//! that state's kinematics and orbit position, and at the end the accumulation of the four rates.
-//! So each range of UAVs, once it has its rates, goes on to its next stage state and that state's
-//! positions in the same task, and the pool waits once per stage:
+//! One RK4 step on the formation's pool with one wait: each range of UAVs takes the whole step
+//! by itself, its four stages over a window of blocks around it, and the pool waits once, for
+//! the end states of all ranges.
 //!
-//! 1. positions of x (the step's start) into geometry A, unless the last step left them there;
-//! 2. rates k1 of x (geometry A); stage A = x + h/2 k1; its positions into geometry B;
-//! 3. rates k2 of stage A (geometry B); stage B = x + h/2 k2; positions into geometry A;
-//! 4. rates k3 of stage B (geometry A); stage A = x + h k3; positions into geometry B;
-//! 5. rates k4 of stage A (geometry B); x += h/6 k1 + h/3 k2 + h/3 k3 + h/6 k4; the new x's
-//!    positions at the next step's start time into geometry A (`Workspace::positions_at`): the
-//!    next step's region 1, or the outputs' after the last step.
+//! A block's rates read its neighbours' orbit angles at the same stage, and the neighbours are at
+//! most `reach` blocks away (`Links::reach`: 1 in the formation's order, lost UAVs skipped). So a
+//! range whose window starts `4 reach` blocks beyond it on either side (its halo, around the ring
+//! of blocks) can compute, on one thread:
 //!
-//! Two stage states and two geometries take turns, because a range writes the next ones while
-//! the other ranges still read the current geometry's angles. Element by element these are the
-//! operations of `integrator::rk4_step_in_place` in the same order (as the one-thread step's,
-//! `one_thread_step.rs`), so the result is the same bits (`threads_give_the_same_bits`). Fewer
-//! regions matter on a virtual machine, where waking an idle thread for each of them costs tens
-//! of microseconds, and each range's data is still in its core's cache when its next stage reads
-//! it.
+//! 1. the positions of x over the window;
+//! 2. the rates k1 over the window less `reach` blocks a side (their neighbours' angles are in
+//!    the window), stage A = x + h/2 k1 and its positions there;
+//! 3. k2 over the window less `2 reach` a side, stage B = x + h/2 k2, its positions;
+//! 4. k3 less `3 reach`, stage C = x + h k3, its positions;
+//! 5. k4 less `4 reach`: the range itself; its end state x + h/6 k1 + h/3 k2 + h/3 k3 + h/6 k4
+//!    into the workspace's next state, which trades places with x once every range is done.
+//!
+//! The halos are computed by both ranges that border them (a few blocks per side, against
+//! hundreds in a range), instead of the pool waiting for all ranges four times per step. Each
+//! thread keeps its own stage buffers, sized for the whole formation so that every UAV keeps
+//! its index (`ThreadBuffers`), and a range's four stages run while its data are in that core's
+//! cache. Every UAV's numbers are the operations of `integrator::rk4_step_in_place` over
+//! `derivative_into` in their order, whichever window computes them, so the result is the same
+//! bits as on one thread (`threads_give_the_same_bits`). When the halos would not be small
+//! against the ranges (a formation with long gaps of lost UAVs), the step runs on one thread.
 
-use super::workspace::{Geometry, Workspace};
+use super::workspace::{ThreadBuffers, Workspace};
 use super::{Formation, FormationState};
-use crate::model::aircraft::Aircraft;
+use crate::model::aircraft::{Aircraft, GustNoise};
 use crate::model::formation::stage::{Positions, Range};
-use crate::model::integrator::{Rk4Buffers, add_scaled4_slice, set_scaled_slice};
+use crate::model::integrator::{Rk4Buffers, set_scaled_slice, set_sum4_slice};
 use crate::model::lanes::LANES;
-use crate::model::phase::OrbitBlocks;
+use crate::model::phase::{DesiredCopies, OrbitBlocks};
 use rayon::ThreadPool;
 use rayon::prelude::*;
+use std::ops::Range as Span;
+use std::sync::{Mutex, PoisonError};
 
-/// One of regions 2-4: the rates `k` of the stage state `cur` (whose geometry is `geo`), then
-/// range by range the next stage state `out = x + c k` and its positions around `target` into
-/// `next`.
-struct Advance<'a, S, F> {
-    x: &'a FormationState<S>,
-    cur: &'a FormationState<S>,
-    geo: &'a Geometry<F>,
-    k: &'a mut FormationState<S>,
-    c: f64,
-    out: &'a mut FormationState<S>,
-    next: &'a mut Geometry<F>,
-    target: (f64, f64),
+/// One range's RK4 step: blocks `first .. first + blocks` of the `count` blocks, with a halo of
+/// `halo` blocks a side, neighbours at most `reach` blocks apart; the state x at `t`, and where
+/// the range's end state goes (`out`, its UAVs' slots).
+pub(super) struct WindowStep<'a, S> {
+    pub(super) t: f64,
+    pub(super) h: f64,
+    pub(super) x: &'a FormationState<S>,
+    pub(super) first: usize,
+    pub(super) blocks: usize,
+    pub(super) count: usize,
+    pub(super) reach: usize,
+    pub(super) out: (&'a mut [S], &'a mut [DesiredCopies]),
+}
+
+/// Blocks `first - grow .. first + blocks + grow` around the ring of `count` blocks, as at most
+/// two spans in index order (the second empty unless the window wraps round from the last block
+/// to the first); every block when the window would cover the ring.
+pub(super) fn window(first: usize, blocks: usize, grow: usize, count: usize) -> [Span<usize>; 2] {
+    let len = blocks + 2 * grow;
+    if len >= count {
+        return [0..count, 0..0];
+    }
+    let lo = (first + count - grow) % count;
+    match lo + len <= count {
+        true => [lo..lo + len, 0..0],
+        false => [lo..count, 0..lo + len - count],
+    }
 }
 
 impl<A: Aircraft> Formation<A> {
-    /// One RK4 step of `h` from `x` at `t` on `pool`, in the five regions of the module's list.
+    /// One RK4 step of `h` from `x` at `t` on `pool`: the ranges' windows (the module's list),
+    /// or on one thread when the halos would not be small against the ranges.
     pub(super) fn rk4_step_pooled(
         &self,
         pool: &ThreadPool,
-        (t, t_next): (f64, f64),
+        t: f64,
         x: &mut FormationState<A::State>,
         h: f64,
         ws: &mut Workspace<A::State, A::Frame>,
     ) {
-        let Workspace { rk4, geometry, spare_stage, spare_geometry, noise, positions_at } = ws;
-        let Rk4Buffers { rates: [k1, k2, k3, k4], stage } = rk4;
-        for buffer in [&mut *k1, &mut *k2, &mut *k3, &mut *k4, &mut *stage, &mut *spare_stage] {
+        let n = x.aircraft.len();
+        let (chunk, reach) = (self.chunk(n), self.neighbours.reach());
+        // Both halos (4 reach blocks each) at most a range: a window at most twice its work.
+        if chunk >= n || 2 * 4 * reach * LANES > chunk {
+            return self.rk4_step_of(t, x, h, ws);
+        }
+        let Workspace { next_state, per_thread, noise, .. } = ws;
+        next_state.size_like(x);
+        let threads = pool.current_num_threads();
+        if per_thread.len() != threads {
+            per_thread.resize_with(threads, || Mutex::new(ThreadBuffers::default()));
+        }
+        let (x_now, noise, per_thread) = (&*x, &noise[..], &per_thread[..]);
+        let count = n.div_ceil(LANES);
+        let ranges = (next_state.aircraft.par_chunks_mut(chunk), next_state.copies.par_chunks_mut(chunk));
+        pool.install(|| {
+            ranges.into_par_iter().enumerate().for_each(|(j, out)| {
+                // A range runs on one thread from start to end (it starts no tasks), so the
+                // thread's buffers are its own until it is done.
+                let me = rayon::current_thread_index().unwrap_or(0) % per_thread.len();
+                let mut buffers = per_thread[me].lock().unwrap_or_else(PoisonError::into_inner);
+                let (first, blocks) = (j * chunk / LANES, out.0.len().div_ceil(LANES));
+                let step = WindowStep { t, h, x: x_now, first, blocks, count, reach, out };
+                self.window_step(step, &mut buffers, noise);
+            })
+        });
+        std::mem::swap(x, next_state);
+    }
+
+    /// One range's RK4 step over its window (the module's list).
+    fn window_step(
+        &self,
+        step: WindowStep<'_, A::State>,
+        buffers: &mut ThreadBuffers<A::State, A::Frame>,
+        noise: &[GustNoise],
+    ) {
+        let WindowStep { t, h, x, first, blocks, count, reach, out: (out, out_copies) } = step;
+        let ThreadBuffers { rk4: Rk4Buffers { rates: ks, stage }, geometry: geo } = buffers;
+        for buffer in ks.iter_mut().chain([&mut *stage]) {
             buffer.size_like(x);
         }
         let n = x.aircraft.len();
-        spare_geometry.size(n);
-        let chunk = self.chunk(n);
+        geo.size(n);
+        let uavs = |b: &Span<usize>| LANES * b.start..(LANES * b.end).min(n);
         let target = |t: f64| self.environment.target_at(t - self.step_start);
-        let (noise, geo_a, geo_b) = (&noise[..], geometry, spare_geometry);
-        let advance = |a: Advance<'_, A::State, A::Frame>| {
-            let Advance { x, cur, geo, k, c, out, next, target } = a;
-            let ranges = (
-                (cur.aircraft.par_chunks(chunk), cur.copies.par_chunks(chunk)),
-                (geo.flights.par_chunks(chunk / LANES), geo.frames.par_chunks(chunk)),
-                (k.aircraft.par_chunks_mut(chunk), k.copies.par_chunks_mut(chunk)),
-                (x.aircraft.par_chunks(chunk), x.copies.par_chunks(chunk)),
-                (out.aircraft.par_chunks_mut(chunk), out.copies.par_chunks_mut(chunk)),
-                (
-                    next.flights.par_chunks_mut(chunk / LANES),
-                    next.frames.par_chunks_mut(chunk),
-                    next.angles.par_chunks_mut(chunk / LANES),
-                ),
-            );
-            pool.install(|| {
-                ranges.into_par_iter().enumerate().for_each(|(j, r)| {
-                    let (
-                        (xs, copies),
-                        (flights, frames),
-                        (rates, copy_rates),
-                        (x_a, x_c),
-                        (out_a, out_c),
-                        (nk, nf, na),
-                    ) = r;
-                    let range = Range {
-                        lo: j * chunk,
-                        xs,
-                        copies,
-                        flights,
-                        frames,
-                        rates: &mut *rates,
-                        copy_rates: &mut *copy_rates,
-                    };
-                    self.rates_of(range, noise, OrbitBlocks(&geo.angles));
-                    set_scaled_slice(out_a, x_a, c, rates);
-                    set_scaled_slice(out_c, x_c, c, copy_rates);
-                    self.positions_of(Positions { xs: out_a, flights: nk, frames: nf, angles: na }, target);
-                })
-            })
-        };
-        // 1. positions of x, unless the last step's region 5 left them in geometry A.
-        if positions_at.take() != Some(t.to_bits()) {
-            self.orbit_angles(t, x, geo_a);
+        // The stages' times and the stage states' steps from x (rk4_step_in_place's).
+        let times = [t, t + 0.5 * h, t + 0.5 * h, t + h];
+        let steps = [0.5 * h, 0.5 * h, h];
+        for b in window(first, blocks, 4 * reach, count) {
+            let u = uavs(&b);
+            let positions = Positions {
+                xs: &x.aircraft[u.clone()],
+                flights: &mut geo.flights[b.clone()],
+                frames: &mut geo.frames[u],
+                angles: &mut geo.angles[b],
+            };
+            self.positions_of(positions, target(times[0]));
         }
-        // 2-4.
-        let (half, t_half) = (0.5 * h, t + 0.5 * h);
-        advance(Advance { x, cur: x, geo: geo_a, k: k1, c: half, out: stage, next: geo_b, target: target(t_half) });
-        advance(Advance {
-            x,
-            cur: stage,
-            geo: geo_b,
-            k: k2,
-            c: half,
-            out: spare_stage,
-            next: geo_a,
-            target: target(t_half),
-        });
-        advance(Advance {
-            x,
-            cur: spare_stage,
-            geo: geo_a,
-            k: k3,
-            c: h,
-            out: stage,
-            next: geo_b,
-            target: target(t + h),
-        });
-        // 5. rates k4 of stage A, the step's end, and its positions at `t_next` into geometry A
-        //    (last read by region 4): the next step's region 1, or the outputs'.
-        let (h1, h2, h3, h4) = (h / 6.0, h / 3.0, h / 3.0, h / 6.0);
-        let (cur, geo, end_target) = (&*stage, &*geo_b, target(t_next));
-        let ranges = (
-            (cur.aircraft.par_chunks(chunk), cur.copies.par_chunks(chunk)),
-            (geo.flights.par_chunks(chunk / LANES), geo.frames.par_chunks(chunk)),
-            (k4.aircraft.par_chunks_mut(chunk), k4.copies.par_chunks_mut(chunk)),
-            (x.aircraft.par_chunks_mut(chunk), x.copies.par_chunks_mut(chunk)),
-            (k1.aircraft.par_chunks(chunk), k2.aircraft.par_chunks(chunk), k3.aircraft.par_chunks(chunk)),
-            (k1.copies.par_chunks(chunk), k2.copies.par_chunks(chunk), k3.copies.par_chunks(chunk)),
-            (
-                geo_a.flights.par_chunks_mut(chunk / LANES),
-                geo_a.frames.par_chunks_mut(chunk),
-                geo_a.angles.par_chunks_mut(chunk / LANES),
-            ),
-        );
-        pool.install(|| {
-            ranges.into_par_iter().enumerate().for_each(|(j, r)| {
-                let ((xs, copies), (flights, frames), (rates, copy_rates), (x_a, x_c), (a1, a2, a3), (c1, c2, c3), end) =
-                    r;
+        for (s, k) in ks.iter_mut().enumerate() {
+            let spans = window(first, blocks, (3 - s) * reach, count);
+            let cur = if s == 0 { x } else { &*stage };
+            for b in spans.clone() {
+                let u = uavs(&b);
                 let range = Range {
-                    lo: j * chunk,
-                    xs,
-                    copies,
-                    flights,
-                    frames,
-                    rates: &mut *rates,
-                    copy_rates: &mut *copy_rates,
+                    lo: u.start,
+                    xs: &cur.aircraft[u.clone()],
+                    copies: &cur.copies[u.clone()],
+                    flights: &geo.flights[b],
+                    frames: &geo.frames[u.clone()],
+                    rates: &mut k.aircraft[u.clone()],
+                    copy_rates: &mut k.copies[u],
                 };
                 self.rates_of(range, noise, OrbitBlocks(&geo.angles));
-                add_scaled4_slice(x_a, [(h1, a1), (h2, a2), (h3, a3), (h4, rates)]);
-                add_scaled4_slice(x_c, [(h1, c1), (h2, c2), (h3, c3), (h4, copy_rates)]);
-                let (flights, frames, angles) = end;
-                self.positions_of(Positions { xs: x_a, flights, frames, angles }, end_target);
-            })
-        });
-        *positions_at = Some(t_next.to_bits());
+            }
+            if let Some(&c) = steps.get(s) {
+                for b in spans {
+                    let u = uavs(&b);
+                    set_scaled_slice(&mut stage.aircraft[u.clone()], &x.aircraft[u.clone()], c, &k.aircraft[u.clone()]);
+                    set_scaled_slice(&mut stage.copies[u.clone()], &x.copies[u.clone()], c, &k.copies[u.clone()]);
+                    let positions = Positions {
+                        xs: &stage.aircraft[u.clone()],
+                        flights: &mut geo.flights[b.clone()],
+                        frames: &mut geo.frames[u],
+                        angles: &mut geo.angles[b],
+                    };
+                    self.positions_of(positions, target(times[s + 1]));
+                }
+            }
+        }
+        // The range's end state: x, then the four terms in the in-place step's order.
+        let own = uavs(&(first..first + blocks));
+        let [k1, k2, k3, k4] = &*ks;
+        let (h1, h2, h3, h4) = (h / 6.0, h / 3.0, h / 3.0, h / 6.0);
+        let terms = [k1, k2, k3, k4].map(|k| &k.aircraft[own.clone()]);
+        set_sum4_slice(out, &x.aircraft[own.clone()], [(h1, terms[0]), (h2, terms[1]), (h3, terms[2]), (h4, terms[3])]);
+        let terms = [k1, k2, k3, k4].map(|k| &k.copies[own.clone()]);
+        set_sum4_slice(out_copies, &x.copies[own], [(h1, terms[0]), (h2, terms[1]), (h3, terms[2]), (h4, terms[3])]);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::window;
+
+    /// A window grows around its range, wraps round the ring of blocks, and covers the ring when
+    /// it would be as long.
+    #[test]
+    fn a_window_is_its_range_and_halos_around_the_ring() {
+        assert_eq!(window(10, 5, 3, 40), [7..18, 0..0]);
+        assert_eq!(window(10, 5, 0, 40), [10..15, 0..0]);
+        assert_eq!(window(0, 5, 3, 40), [37..40, 0..8], "wraps before the first block");
+        assert_eq!(window(35, 5, 3, 40), [32..40, 0..3], "wraps after the last block");
+        assert_eq!(window(10, 5, 17, 40), [33..40, 0..32], "all but one block");
+        assert_eq!(window(10, 5, 18, 40), [0..40, 0..0], "longer than the ring");
+        assert_eq!(window(10, 6, 17, 40), [0..40, 0..0], "as long as the ring");
     }
 }

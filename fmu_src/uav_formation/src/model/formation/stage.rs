@@ -223,21 +223,19 @@ impl<A: Aircraft> Formation<A> {
 
 impl<A: Aircraft> Formation<A> {
     /// One RK4 step of `h` from `x` at `t`, in place: on one thread in one call
-    /// (`one_thread_step.rs`); on the formation's pool in five parallel regions
-    /// (`pooled_step.rs`). Both perform the operations of `integrator::rk4_step_in_place` over
-    /// `derivative_into`, in their order, so the result is the same bits
-    /// (`one_thread_step_is_the_textbook_step`, `threads_give_the_same_bits`).
-    /// `t_next` is the time the next step starts at (`t + h`, or the stop it lands on), for
-    /// which the pooled step computes the end state's positions.
+    /// (`one_thread_step.rs`); on the formation's pool, each range in one call over a window
+    /// around it (`pooled_step.rs`). Both perform the operations of
+    /// `integrator::rk4_step_in_place` over `derivative_into`, in their order, so the result is
+    /// the same bits (`one_thread_step_is_the_textbook_step`, `threads_give_the_same_bits`).
     pub(super) fn rk4_step(
         &self,
-        (t, t_next): (f64, f64),
+        t: f64,
         x: &mut FormationState<A::State>,
         h: f64,
         ws: &mut Workspace<A::State, A::Frame>,
     ) {
         match self.pool.get() {
-            Some(pool) => self.rk4_step_pooled(pool, (t, t_next), x, h, ws),
+            Some(pool) => self.rk4_step_pooled(pool, t, x, h, ws),
             None => self.rk4_step_of(t, x, h, ws),
         }
     }

@@ -9,6 +9,7 @@ use crate::model::guidance::Flight;
 use crate::model::integrator::{Rk4Buffers, StateBuffer};
 use crate::model::lanes::{F64x4, LANES};
 use crate::model::phase::OrbitPosition;
+use std::sync::Mutex;
 
 impl<S> Default for FormationState<S> {
     fn default() -> Self {
@@ -89,16 +90,31 @@ impl<F: Copy + Default> Geometry<F> {
 pub(super) struct Workspace<S, F> {
     pub(super) rk4: Rk4Buffers<FormationState<S>>,
     pub(super) geometry: Geometry<F>,
-    /// The pooled step's second stage state and second geometry (`pooled_step.rs`).
-    pub(super) spare_stage: FormationState<S>,
-    pub(super) spare_geometry: Geometry<F>,
+    /// The pooled step's end state, range by range (`pooled_step.rs`); it then trades places
+    /// with the state.
+    pub(super) next_state: FormationState<S>,
+    /// Each pool thread's stage buffers for the pooled step's windows, by the thread's index
+    /// (locked by the one thread that runs a range at a time: never contended).
+    pub(super) per_thread: Vec<Mutex<ThreadBuffers<S, F>>>,
     /// The step's gust noise, one entry per UAV (empty without gusts).
     pub(super) noise: Vec<GustNoise>,
-    /// The time (its bits) of the state whose kinematics and orbit positions `geometry` holds,
-    /// when the pooled step's last region computed them for the next step's start
-    /// (`pooled_step.rs`); `None` when it does not. Valid within one `integrate_to` (one
-    /// environment and step start) and for the outputs right after it.
-    pub(super) positions_at: Option<u64>,
+}
+
+/// One thread's buffers for the pooled step: its rates, stage state and geometry, sized for the
+/// whole formation so that they take every UAV's index (a range writes those of its window).
+#[derive(Debug)]
+pub(super) struct ThreadBuffers<S, F> {
+    pub(super) rk4: Rk4Buffers<FormationState<S>>,
+    pub(super) geometry: Geometry<F>,
+}
+
+impl<S, F> Default for ThreadBuffers<S, F> {
+    fn default() -> Self {
+        ThreadBuffers {
+            rk4: Rk4Buffers { rates: Default::default(), stage: Default::default() },
+            geometry: Geometry::default(),
+        }
+    }
 }
 
 impl<S, F> Default for Workspace<S, F> {
@@ -106,10 +122,9 @@ impl<S, F> Default for Workspace<S, F> {
         Workspace {
             rk4: Rk4Buffers { rates: Default::default(), stage: Default::default() },
             geometry: Geometry::default(),
-            spare_stage: FormationState::default(),
-            spare_geometry: Geometry::default(),
+            next_state: FormationState::default(),
+            per_thread: Vec::new(),
             noise: Vec::new(),
-            positions_at: None,
         }
     }
 }
