@@ -65,6 +65,14 @@ pub(super) fn window(first: usize, blocks: usize, grow: usize, count: usize) -> 
     }
 }
 
+/// Whether `n` UAVs in ranges of `chunk`, neighbours at most `reach` blocks apart, take the
+/// pooled step's windows: two ranges at least, and both halos (4 reach blocks each) together
+/// at most a range, so that a window costs at most twice its range's work. Otherwise the step
+/// runs on one thread (the same bits either way).
+pub(super) fn windows_pay(n: usize, chunk: usize, reach: usize) -> bool {
+    chunk < n && 2 * 4 * reach * LANES <= chunk
+}
+
 impl<A: Aircraft> Formation<A> {
     /// One RK4 step of `h` from `x` at `t` on `pool`: the ranges' windows (the module's list),
     /// or on one thread when the halos would not be small against the ranges.
@@ -78,8 +86,7 @@ impl<A: Aircraft> Formation<A> {
     ) {
         let n = x.aircraft.len();
         let (chunk, reach) = (self.chunk(n), self.neighbours.reach());
-        // Both halos (4 reach blocks each) at most a range: a window at most twice its work.
-        if chunk >= n || 2 * 4 * reach * LANES > chunk {
+        if !windows_pay(n, chunk, reach) {
             return self.rk4_step_of(t, x, h, ws);
         }
         let Workspace { next_state, per_thread, noise, .. } = ws;
@@ -178,7 +185,19 @@ impl<A: Aircraft> Formation<A> {
 
 #[cfg(test)]
 mod tests {
-    use super::window;
+    use super::{window, windows_pay};
+
+    /// Windows while there are two ranges and both halos fit in one range: ranges of 256 UAVs
+    /// (64 blocks) take neighbours up to 8 blocks apart (halos of 32 blocks a side).
+    #[test]
+    fn windows_pay_while_both_halos_fit_in_a_range() {
+        assert!(windows_pay(1030, 256, 1));
+        assert!(windows_pay(1030, 256, 8));
+        assert!(!windows_pay(1030, 256, 9), "halos of 36 blocks a side");
+        assert!(windows_pay(1030, 256, 0), "no links: no halos");
+        assert!(windows_pay(257, 256, 1), "two ranges");
+        assert!(!windows_pay(256, 256, 1) && !windows_pay(100, 256, 0), "one range: one thread");
+    }
 
     /// A window grows around its range, wraps round the ring of blocks, and covers the ring when
     /// it would be as long.
