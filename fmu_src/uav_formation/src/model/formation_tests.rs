@@ -442,12 +442,19 @@ fn threads_give_the_same_bits() {
     assert!(run(2, UavModelKind::SixDof, 600, 0.5) == one, "six_dof, 2 threads");
 }
 
-/// The pooled step's windows (pooled_step.rs) reach as far as the links do: with gaps of
-/// unlinked UAVs across the ranges' borders (ranges of 256 UAVs on 2 threads), a neighbour one,
-/// three or eleven blocks away (eleven: halos longer than the ranges allow, so the step runs on one
-/// thread), in a chain and in a ring (whose closing link joins the last block to the first), the
-/// adaptation on, wind and a moving target, 2 threads give the bits of one. A halo one block too
-/// short, or a window that did not wrap round, would read stale angles at a range's edge.
+/// The pooled step's windows (pooled_step.rs) reach as far as the links do, in ranges of 256
+/// UAVs (64 blocks) on 2 threads: every UAV linked (neighbours one block apart); around the
+/// border between the first two ranges only every twelfth UAV linked (200..320: links three
+/// blocks long, halos of twelve blocks); a gap of 40
+/// unlinked UAVs (eleven blocks: halos longer than the ranges allow, so the step runs on one
+/// thread). In a chain and in a ring (whose closing link joins the last block to the first),
+/// the adaptation on, wind and a moving target, 2 threads give the bits of one. Windows that
+/// do not wrap round, or halos that do not grow with the reach (4 blocks whatever the links),
+/// fail it (by hand). The
+/// halo of 4 reach blocks is the bound for any aircraft (four stages, each reading neighbours
+/// `reach` blocks away); the kinematic aircraft needs less, since a neighbour's speed command
+/// moves its orbit angle only two stages later (command -> airspeed -> position): halos of
+/// 4 + reach blocks pass here too (checked by hand, with the angles outside the window NaN).
 #[test]
 fn pooled_windows_reach_as_far_as_the_links() {
     use crate::model::params::Topology;
@@ -459,20 +466,27 @@ fn pooled_windows_reach_as_far_as_the_links() {
         ..Environment::default()
     };
     let n = 1030;
+    // (label, which UAVs are linked, the links' reach)
+    type Case = (&'static str, fn(usize) -> bool, usize);
+    let cases: [Case; 3] = [
+        ("all", |_| true, 1),
+        ("sparse", |i| !(200..320).contains(&i) || i.is_multiple_of(12), 3),
+        ("gap", |i| !(500..540).contains(&i), 11),
+    ];
     for topology in [Topology::Chain, Topology::Ring] {
-        for (gap, reach) in [(0..0, 1), (250..260, 3), (500..540, 11)] {
+        for &(label, linked, reach) in &cases {
             let run = |threads: i32| {
                 let p = FormationParams { threads, topology, adaptation: AdaptationMode::Always, ..kinematic(n) };
                 let mut f = start(p);
-                let linked: Vec<bool> = (0..n).map(|i| !gap.contains(&i)).collect();
+                let linked: Vec<bool> = (0..n).map(linked).collect();
                 f.neighbours = neighbours(topology, &linked).into();
-                assert_eq!(f.neighbours.reach(), reach, "{topology:?}, gap {gap:?}");
+                assert_eq!(f.neighbours.reach(), reach, "{topology:?}, {label}");
                 for k in 1..=5 {
                     f.advance(0.1 * k as f64, env);
                 }
                 fingerprint(&f)
             };
-            assert!(run(2) == run(1), "{topology:?}, gap {gap:?}");
+            assert!(run(2) == run(1), "{topology:?}, {label}");
         }
     }
 }
