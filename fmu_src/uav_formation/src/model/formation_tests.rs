@@ -445,16 +445,15 @@ fn threads_give_the_same_bits() {
 /// The pooled step's windows (pooled_step.rs) reach as far as the links do, in ranges of 256
 /// UAVs (64 blocks) on 2 threads: every UAV linked (neighbours one block apart); around the
 /// border between the first two ranges only every twelfth UAV linked (200..320: links three
-/// blocks long, halos of twelve blocks); a gap of 40
-/// unlinked UAVs (eleven blocks: halos longer than the ranges allow, so the step runs on one
-/// thread). In a chain and in a ring (whose closing link joins the last block to the first),
-/// the adaptation on, wind and a moving target, 2 threads give the bits of one. Windows that
-/// do not wrap round, or halos that do not grow with the reach (4 blocks whatever the links),
-/// fail it (by hand). The
-/// halo of 4 reach blocks is the bound for any aircraft (four stages, each reading neighbours
-/// `reach` blocks away); the kinematic aircraft needs less, since a neighbour's speed command
-/// moves its orbit angle only two stages later (command -> airspeed -> position): halos of
-/// 4 + reach blocks pass here too (checked by hand, with the angles outside the window NaN).
+/// blocks long, halos of twelve blocks); a gap of 40 unlinked UAVs (eleven blocks: halos
+/// longer than the ranges allow, so the step runs on one thread). In a chain and in a ring
+/// (whose closing link joins the last block to the first), the adaptation on, wind and a moving
+/// target, 2 threads give the bits of one. Windows that do not wrap round, or halos that do not
+/// grow with the reach (4 blocks whatever the links), fail it (by hand). The halo of 4 reach
+/// blocks is the bound for any aircraft (four stages, each reading neighbours `reach` blocks
+/// away); the kinematic aircraft needs less, since a neighbour's speed command moves its orbit
+/// angle only two stages later (command -> airspeed -> position): halos of 4 + reach blocks
+/// pass here too (checked by hand, with the angles outside the window NaN).
 #[test]
 fn pooled_windows_reach_as_far_as_the_links() {
     use crate::model::params::Topology;
