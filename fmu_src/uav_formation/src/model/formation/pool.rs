@@ -35,9 +35,9 @@ impl Pool {
         self.started.as_ref().and_then(|(_, pool)| pool.as_deref())
     }
 
-    /// A handle on the pool, to run a whole step inside it: the stages' parallel loops then start
-    /// from one of its own threads, which stay awake between them, instead of waking the pool
-    /// from outside twice per stage.
+    /// A handle on the pool, to run a whole `advance` inside it: each RK4 step's parallel loop
+    /// (and the outputs') then starts from one of its own threads, which stay awake between
+    /// them, instead of waking the pool from outside every time.
     pub(super) fn handle(&self) -> Option<Arc<ThreadPool>> {
         self.started.as_ref().and_then(|(_, pool)| pool.clone())
     }

@@ -36,8 +36,8 @@ use rayon::prelude::*;
 use std::ops::Range as Span;
 use std::sync::{Mutex, PoisonError};
 
-/// One range's RK4 step: blocks `first .. first + blocks` of the `count` blocks, with a halo of
-/// `halo` blocks a side, neighbours at most `reach` blocks apart; the state x at `t`, and where
+/// One range's RK4 step: blocks `first .. first + blocks` of the `count` blocks, neighbours at
+/// most `reach` blocks apart (halos of 4 reach blocks a side); the state x at `t`, and where
 /// the range's end state goes (`out`, its UAVs' slots).
 pub(super) struct WindowStep<'a, S> {
     pub(super) t: f64,

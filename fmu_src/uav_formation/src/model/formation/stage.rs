@@ -1,10 +1,11 @@
 //! One RK4 stage of the formation, range of UAVs by range of UAVs: first every aircraft's
 //! kinematics and orbit position (the orbit angles in lanes), then, once every angle is known,
 //! each UAV's coordination with its neighbours, its commands and the aircraft's rates (their
-//! transcendental functions in lanes too: `Aircraft::derivatives`). The ranges are independent
-//! within each half, so the `threads` parameter runs them on a pool of threads; every UAV's
-//! numbers are computed by the same operations whatever the split (lanes are independent), so the
-//! results are the same bits with any number of threads.
+//! transcendental functions in lanes too: `Aircraft::derivatives`). On the pool of the `threads`
+//! parameter each range takes the whole RK4 step over a window around it (`pooled_step.rs`), and
+//! the outputs' positions run range by range; every UAV's numbers are computed by the same
+//! operations whatever the split (lanes are independent), so the results are the same bits with
+//! any number of threads.
 
 use super::workspace::{Geometry, Workspace};
 use super::{Formation, FormationState};
