@@ -49,6 +49,9 @@ trait Scalar: Copy + Display {
     const TYPE: VarType;
     fn getter<M: Model>(a: &Access<M>) -> Option<Getter<M, Self>>;
     fn setter<M: Model>(a: &Access<M>) -> Option<Setter<M, Self>>;
+    /// Whether `rule` admits `x` (no allocation: the setters' path).
+    fn admits(rule: Rule, x: Self) -> bool;
+    /// What `rule` says about `name` when it does not admit `x` (`Ok` when it does).
     fn check(rule: Rule, name: &str, x: Self) -> Result<(), String>;
     /// The value of `time` (Reals only).
     fn from_time(_t: f64) -> Option<Self> {
@@ -58,7 +61,7 @@ trait Scalar: Copy + Display {
 
 /// The accessors of one base type; `check` is its rule check.
 macro_rules! scalar {
-    ($t:ty, $variant:ident, $check:expr, $time:expr) => {
+    ($t:ty, $variant:ident, $admits:expr, $check:expr, $time:expr) => {
         impl Scalar for $t {
             const TYPE: VarType = VarType::$variant;
             fn getter<M: Model>(a: &Access<M>) -> Option<Getter<M, $t>> {
@@ -66,6 +69,9 @@ macro_rules! scalar {
             }
             fn setter<M: Model>(a: &Access<M>) -> Option<Setter<M, $t>> {
                 if let Access::$variant(_, s) = a { *s } else { None }
+            }
+            fn admits(rule: Rule, x: $t) -> bool {
+                $admits(rule, x)
             }
             fn check(rule: Rule, name: &str, x: $t) -> Result<(), String> {
                 $check(rule, name, x)
@@ -77,9 +83,9 @@ macro_rules! scalar {
     };
 }
 
-scalar!(f64, Real, Rule::check_real, Some);
-scalar!(i32, Integer, Rule::check_integer, |_| None);
-scalar!(bool, Boolean, |_: Rule, _: &str, _: bool| Ok(()), |_| None);
+scalar!(f64, Real, Rule::admits_real, Rule::check_real, Some);
+scalar!(i32, Integer, Rule::admits_integer, Rule::check_integer, |_| None);
+scalar!(bool, Boolean, |_: Rule, _: bool| true, |_: Rule, _: &str, _: bool| Ok(()), |_| None);
 
 /// The name of a base type in FMI version `fmi`.
 pub fn type_name(t: VarType, fmi: Fmi) -> &'static str {
@@ -346,23 +352,26 @@ impl<M: Model> Instance<M> {
         }
     }
 
+    /// Whether `v` may be set now; the messages (and the variable's name) are made only for a
+    /// refusal, so that an importer's every-step input setting allocates nothing.
     fn check_settable(&self, v: &VarRef<'_, M>) -> FmiResult {
-        let name = v.name();
-        let exit = format!("{}ExitInitializationMode", self.fmi.prefix());
+        let name = || v.name();
         let continuous_time = self.state == ModelState::ContinuousTimeMode;
         match (v.spec.causality, v.spec.variability) {
-            (Causality::Output, _) => Err(FmiError::refused(format!("{name} is an output and cannot be set"))),
+            (Causality::Output, _) => Err(FmiError::refused(format!("{} is an output and cannot be set", name()))),
             (Causality::Local, _) => {
-                Err(FmiError::refused(format!("{name} is computed by the model and cannot be set")))
+                Err(FmiError::refused(format!("{} is computed by the model and cannot be set", name())))
             }
             (Causality::Parameter, Variability::Fixed)
                 if !matches!(self.state, ModelState::Instantiated | ModelState::InitializationMode) =>
             {
-                Err(FmiError::refused(format!("{name} is a fixed parameter: it can only be set before {exit}")))
+                let exit = format!("{}ExitInitializationMode", self.fmi.prefix());
+                Err(FmiError::refused(format!("{} is a fixed parameter: it can only be set before {exit}", name())))
             }
             (Causality::Parameter, _) | (Causality::Input, Variability::Discrete) if continuous_time => {
                 Err(FmiError::refused(format!(
-                    "{name} can change only at an event: set it in Event Mode, not in Continuous-Time Mode"
+                    "{} can change only at an event: set it in Event Mode, not in Continuous-Time Mode",
+                    name()
                 )))
             }
             _ => Ok(()),
@@ -383,10 +392,13 @@ impl<M: Model> Instance<M> {
             }
             let v = self.resolve(vr, T::TYPE)?;
             self.check_settable(&v)?;
-            let name = v.name();
-            T::check(v.spec.rule, &name, x).map_err(|rule| {
-                FmiError::refused(format!("{name} = {x} rejected (rule: {rule}); the previous value is kept"))
-            })?;
+            if !T::admits(v.spec.rule, x) {
+                let name = v.name();
+                let rule = T::check(v.spec.rule, &name, x).err().unwrap_or_default();
+                return Err(FmiError::refused(format!(
+                    "{name} = {x} rejected (rule: {rule}); the previous value is kept"
+                )));
+            }
             parameters |= v.spec.causality == Causality::Parameter;
         }
         let running = self.state.is_running();
@@ -811,7 +823,7 @@ mod tests {
             self.evaluations += 1;
         }
 
-        fn derivatives(&self, dx: &mut [f64]) {
+        fn derivatives(&mut self, dx: &mut [f64]) {
             for (d, x) in dx.iter_mut().zip(self.x) {
                 *d = -self.a * x;
             }

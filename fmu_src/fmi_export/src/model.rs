@@ -164,7 +164,7 @@ pub trait Model: Clone + Serialize + DeserializeOwned + Send + 'static {
 
     /// Model Exchange: the derivatives of the continuous states at the evaluated point, in
     /// state-vector order.
-    fn derivatives(&self, _dx: &mut [f64]) {}
+    fn derivatives(&mut self, _dx: &mut [f64]) {}
 
     /// Model Exchange: an event instant at the evaluated point: acts on what is due (time events,
     /// discrete inputs) and returns the next time event, as elapsed time, if there is one.

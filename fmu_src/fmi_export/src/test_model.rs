@@ -142,7 +142,7 @@ impl Model for Decay {
         (self.elapsed, self.k, self.u) = (elapsed, s.k, s.u);
     }
 
-    fn derivatives(&self, dx: &mut [f64]) {
+    fn derivatives(&mut self, dx: &mut [f64]) {
         dx[0] = -self.k * (self.x - self.u);
     }
 

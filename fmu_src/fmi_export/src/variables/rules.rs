@@ -55,22 +55,33 @@ pub enum Rule {
 impl Rule {
     /// Checks a Real; `Err` is the rule as a sentence about `name` (e.g. "0 < tau_p < 1").
     pub fn check_real(self, name: &str, x: f64) -> Result<(), String> {
-        if !x.is_finite() {
-            return Err(format!("{name} must be finite"));
+        match (x.is_finite(), self.admits_real(x)) {
+            (false, _) => Err(format!("{name} must be finite")),
+            (true, true) => Ok(()),
+            (true, false) => Err(self.describe(name)),
         }
-        let ok = match self {
-            Rule::Positive => x > 0.0,
-            Rule::NonNegative => x >= 0.0,
-            Rule::Open(lo, hi) => lo < x && x < hi,
-            Rule::Closed(lo, hi) => (lo..=hi).contains(&x),
-            Rule::Finite | Rule::IntRange(..) | Rule::Sign | Rule::Choice(_) => true,
-        };
-        if ok { Ok(()) } else { Err(self.describe(name)) }
+    }
+
+    /// Whether a Real `x` keeps the rule (`check_real` without its message).
+    pub fn admits_real(self, x: f64) -> bool {
+        x.is_finite()
+            && match self {
+                Rule::Positive => x > 0.0,
+                Rule::NonNegative => x >= 0.0,
+                Rule::Open(lo, hi) => lo < x && x < hi,
+                Rule::Closed(lo, hi) => (lo..=hi).contains(&x),
+                Rule::Finite | Rule::IntRange(..) | Rule::Sign | Rule::Choice(_) => true,
+            }
     }
 
     /// Checks an Integer.
     pub fn check_integer(self, name: &str, x: i32) -> Result<(), String> {
-        let ok = match self {
+        if self.admits_integer(x) { Ok(()) } else { Err(self.describe(name)) }
+    }
+
+    /// Whether an Integer `x` keeps the rule (`check_integer` without its message).
+    pub fn admits_integer(self, x: i32) -> bool {
+        match self {
             Rule::Positive => x > 0,
             Rule::NonNegative => x >= 0,
             Rule::IntRange(lo, hi) => (lo..=hi).contains(&x),
@@ -79,8 +90,7 @@ impl Rule {
             Rule::Open(lo, hi) => lo < f64::from(x) && f64::from(x) < hi,
             Rule::Closed(lo, hi) => (lo..=hi).contains(&f64::from(x)),
             Rule::Finite => true,
-        };
-        if ok { Ok(()) } else { Err(self.describe(name)) }
+        }
     }
 
     /// The rule as a sentence about `name`.

@@ -269,8 +269,8 @@ impl Model for UavFormation {
         }
     }
 
-    fn derivatives(&self, dx: &mut [f64]) {
-        match self.sim.kinematic() {
+    fn derivatives(&mut self, dx: &mut [f64]) {
+        match self.sim.kinematic_mut() {
             Some(f) => f.exchange_derivatives(dx),
             None => dx.fill(f64::NAN),
         }

@@ -51,9 +51,13 @@ pub(super) fn on_branch(p: &FormationParams, c: Coordination, (next, prev): (f64
 }
 
 impl Formation<KinematicAircraft> {
-    /// The phase-shift errors (en, ep) of every UAV as the outputs hold them.
-    fn current_errors(&self) -> Vec<(f64, f64)> {
-        self.outputs.uavs.iter().map(|u| (u.error_next, u.error_prev)).collect()
+    /// The phase-shift errors (en, ep) of every UAV as the outputs hold them, through `map`,
+    /// as the branches (in their buffer: no allocation once it has the formation's size).
+    fn set_branches(&mut self, map: impl Fn(f64) -> f64) {
+        let mut branches = self.branches.take().unwrap_or_default();
+        branches.clear();
+        branches.extend(self.outputs.uavs.iter().map(|u| (map(u.error_next), map(u.error_prev))));
+        self.branches = Some(branches);
     }
 
     /// Event indicator `k` of UAV `i` (0: en, 1: ep): pi - |error|, which changes sign where the
@@ -67,7 +71,7 @@ impl Formation<KinematicAircraft> {
 
     /// The importer accepted the evaluated point: the errors continue from here.
     pub fn exchange_accept(&mut self) {
-        self.branches = Some(self.current_errors());
+        self.set_branches(|e| e);
     }
 
     /// Component `k` of UAV `i`'s continuous state (NaN out of range).
@@ -109,9 +113,12 @@ impl Formation<KinematicAircraft> {
     /// The derivative of the whole continuous state at the evaluated point, in the order of the
     /// variable table's state rows: component by component (`k` of [`STATES_PER_UAV`]), each over
     /// the UAVs, i.e. `dx[k * n + i]` for component `k` of UAV `i`; lost UAVs are frozen (zero
-    /// rates).
-    pub fn exchange_derivatives(&self, dx: &mut [f64]) {
-        let rate = self.derivative(self.time, &self.state, &[]);
+    /// rates). Evaluated into the workspace's buffers: no allocation once they have the
+    /// formation's size.
+    pub fn exchange_derivatives(&mut self, dx: &mut [f64]) {
+        let mut ws = std::mem::take(&mut self.workspace);
+        let [rate, ..] = &mut ws.rk4.rates;
+        self.derivative_into(self.time, &self.state, &[], &mut ws.geometry, rate);
         let n = rate.aircraft.len();
         for (i, (x, d)) in rate.aircraft.iter().zip(&rate.copies).enumerate() {
             for (k, value) in flatten(x, d).into_iter().enumerate() {
@@ -120,6 +127,7 @@ impl Formation<KinematicAircraft> {
                 }
             }
         }
+        self.workspace = ws;
     }
 
     /// Component `k` of the derivative of UAV `i`'s state (evaluates the whole formation: for
@@ -138,7 +146,7 @@ impl Formation<KinematicAircraft> {
         self.fire_due_events(events);
         self.update_outputs();
         // A state event: every error back into (-pi, pi] (the switch happens here).
-        self.branches = Some(self.current_errors().into_iter().map(|(n, p)| (wrap(n), wrap(p))).collect());
+        self.set_branches(wrap);
         self.update_outputs();
         self.pending_events().next
     }

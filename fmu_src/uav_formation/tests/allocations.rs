@@ -1,0 +1,204 @@
+//! The hot paths allocate nothing once they run (docs/performance.md): after a few warm-up
+//! steps, which size the state's scratch buffers, an importer's loop of co-simulation steps (set
+//! the inputs, fmi2DoStep, get every output) or of Model Exchange evaluations (set time and
+//! states, get derivatives, event indicators and outputs, complete the integrator step) calls
+//! the allocator not once, with either aircraft model (and the 6-DOF's gusts); neither does the formation's `advance`
+//! on a thread pool, but for the pool's own job queue.
+//!
+//! The count is of every allocation in this test process (a counting global allocator), on any
+//! thread: this binary has no test harness (`harness = false`: libtest's threads would allocate
+//! beside the counted calls), `main` is the test, and the C surface is exported into it from the
+//! same code as the FMU library's (`fmi_export::export_fmi!`).
+
+use fmi_export::variables::{Causality, Table, VarType};
+use fmi_sys::fmi2::*;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::ffi::CString;
+use std::ptr::{null, null_mut};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use uav_formation::UavFormation;
+use uav_formation::fmu::UAVS;
+use uav_formation::model::environment::Environment;
+use uav_formation::model::params::{FormationParams, UavModelKind};
+use uav_formation::model::simulation::Simulation;
+
+fmi_export::export_fmi!(uav_formation::UavFormation);
+use __fmi2_exports::*;
+
+/// The system allocator, counting allocations and reallocations.
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+// SAFETY: every call is forwarded to the system allocator with its arguments unchanged.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.alloc_zeroed(layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// The allocations `run` makes.
+fn allocations_of(run: impl FnOnce()) -> usize {
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    run();
+    ALLOCATIONS.load(Ordering::SeqCst) - before
+}
+
+const OK: fmi2Status = fmi2Status_fmi2OK;
+const KINEMATIC: i32 = 1;
+const SIX_DOF: i32 = 2;
+const MODERATE_GUSTS: i32 = 2;
+
+/// An initialized instance of `kind` with the Integer parameters `integers` (by name), with the value references of its Real
+/// outputs and of the target's position inputs (looked up before the counts: a lookup by name
+/// makes the names it compares).
+struct Instance {
+    c: fmi2Component,
+    table: Table<UavFormation>,
+    outputs: Vec<u32>,
+    target: [u32; 2],
+    _callbacks: Box<fmi2CallbackFunctions>,
+}
+
+impl Instance {
+    fn new(kind: fmi2Type, integers: &[(&str, i32)]) -> Instance {
+        let callbacks = Box::new(fmi2CallbackFunctions {
+            logger: Some(fmi_sys::fmi2::logger::callback_logger_handler),
+            allocateMemory: None,
+            freeMemory: None,
+            stepFinished: None,
+            componentEnvironment: null_mut(),
+        });
+        let guid = CString::new(fmi_export::fmi2::guid_of::<UavFormation>(UAVS)).expect("a GUID");
+        let name = CString::new("allocations").expect("a name");
+        let c = unsafe { fmi2Instantiate(name.as_ptr(), kind, guid.as_ptr(), null(), &*callbacks, 0, 0) };
+        assert!(!c.is_null(), "instantiate");
+        let table = Table::<UavFormation>::of(UAVS);
+        let outputs = table
+            .iter()
+            .filter(|v| v.spec.causality == Causality::Output && v.spec.access.var_type() == VarType::Real)
+            .map(|v| v.vr)
+            .collect();
+        let mut f = Instance { c, table, outputs, target: [0; 2], _callbacks: callbacks };
+        f.target = [f.vr("target_north"), f.vr("target_east")];
+        unsafe {
+            assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), OK);
+            assert_eq!(fmi2EnterInitializationMode(c), OK);
+            for &(name, x) in integers {
+                assert_eq!(fmi2SetInteger(c, &f.vr(name), 1, &x), OK, "{name} = {x}");
+            }
+            assert_eq!(fmi2ExitInitializationMode(c), OK);
+        }
+        f
+    }
+
+    fn vr(&self, name: &str) -> u32 {
+        self.table.find(name).unwrap_or_else(|| panic!("no variable {name}")).vr
+    }
+}
+
+impl Drop for Instance {
+    fn drop(&mut self) {
+        unsafe { fmi2FreeInstance(self.c) };
+    }
+}
+
+/// Co-simulation steps of 0.1 s from `t0`: the target's position set, the step, every Real
+/// output read, as an importer's loop does.
+fn co_simulation_steps(f: &Instance, t0: f64, steps: u32, out: &mut [f64]) {
+    for k in 0..steps {
+        let t = t0 + 0.1 * f64::from(k);
+        let position = [10.0 * (0.01 * t).sin(), -5.0];
+        unsafe {
+            assert_eq!(fmi2SetReal(f.c, f.target.as_ptr(), 2, position.as_ptr()), OK);
+            assert_eq!(fmi2DoStep(f.c, t, 0.1, 1), OK, "step at {t}");
+            assert_eq!(fmi2GetReal(f.c, f.outputs.as_ptr(), f.outputs.len(), out.as_mut_ptr()), OK);
+        }
+    }
+}
+
+/// Model Exchange: `steps` explicit Euler steps of 0.01 s from `t0` of the importer's own
+/// integrator, each evaluating the derivatives, event indicators and outputs and completing the
+/// step. `x`, `dx` and `z` are the importer's vectors (state, derivative, indicators).
+fn exchange_steps(f: &Instance, t0: f64, steps: u32, vectors: (&mut [f64], &mut [f64], &mut [f64]), out: &mut [f64]) {
+    let (x, dx, z) = vectors;
+    let (mut enter, mut stop) = (0, 0);
+    for k in 0..steps {
+        let t = t0 + 0.01 * f64::from(k);
+        unsafe {
+            assert_eq!(fmi2SetTime(f.c, t), OK);
+            assert_eq!(fmi2SetContinuousStates(f.c, x.as_ptr(), x.len()), OK);
+            assert_eq!(fmi2GetDerivatives(f.c, dx.as_mut_ptr(), dx.len()), OK);
+            assert_eq!(fmi2GetEventIndicators(f.c, z.as_mut_ptr(), z.len()), OK);
+            assert_eq!(fmi2GetReal(f.c, f.outputs.as_ptr(), f.outputs.len(), out.as_mut_ptr()), OK);
+            assert_eq!(fmi2CompletedIntegratorStep(f.c, 1, &mut enter, &mut stop), OK);
+        }
+        assert_eq!((enter, stop), (0, 0), "no event at {t}");
+        for (x, d) in x.iter_mut().zip(dx.iter()) {
+            *x += 0.01 * d;
+        }
+    }
+}
+
+fn main() {
+    let cases = [
+        ("kinematic", &[("uav_model", KINEMATIC)][..]),
+        ("six_dof", &[("uav_model", SIX_DOF)][..]),
+        ("six_dof in moderate gusts", &[("uav_model", SIX_DOF), ("gusts", MODERATE_GUSTS)][..]),
+    ];
+    for (name, integers) in cases {
+        let f = Instance::new(fmi2Type_fmi2CoSimulation, integers);
+        let mut out = vec![0.0; f.outputs.len()];
+        co_simulation_steps(&f, 0.0, 3, &mut out); // sizes the buffers
+        let count = allocations_of(|| co_simulation_steps(&f, 0.3, 50, &mut out));
+        assert_eq!(count, 0, "{name}: 50 co-simulation steps allocated {count} times");
+    }
+
+    let f = Instance::new(fmi2Type_fmi2ModelExchange, &[("uav_model", KINEMATIC)]);
+    let nx = f.table.state_references().len();
+    let (mut x, mut dx, mut z) = (vec![0.0; nx], vec![0.0; nx], vec![0.0; f.table.indicator_references().len()]);
+    let mut out = vec![0.0; f.outputs.len()];
+    let mut info = unsafe { std::mem::zeroed::<fmi2EventInfo>() };
+    unsafe {
+        assert_eq!(fmi2NewDiscreteStates(f.c, &mut info), OK);
+        assert_eq!(fmi2EnterContinuousTimeMode(f.c), OK);
+        assert_eq!(fmi2GetContinuousStates(f.c, x.as_mut_ptr(), nx), OK);
+    }
+    exchange_steps(&f, 0.0, 3, (&mut x, &mut dx, &mut z), &mut out);
+    let count = allocations_of(|| exchange_steps(&f, 0.03, 200, (&mut x, &mut dx, &mut z), &mut out));
+    assert_eq!(count, 0, "200 Model Exchange steps allocated {count} times");
+
+    // The pooled step at a size where it takes windows (ranges of 256 UAVs on two threads).
+    let params = FormationParams { threads: 2, uav_model: UavModelKind::Kinematic, ..FormationParams::defaults(1024) };
+    let env = Environment::default();
+    let mut sim = Simulation::new(params, env, 0.0).unwrap_or_else(|e| panic!("1024 UAVs on two threads: {e}"));
+    sim.advance(0.3, env);
+    let steps = 130u32;
+    let count = allocations_of(|| {
+        for k in 1..=steps {
+            assert!(sim.advance(0.3 + 0.1 * f64::from(k), env).is_empty(), "no event");
+        }
+    });
+    // rayon's queue of jobs from outside the pool (one per `advance`) takes a block of 63 slots
+    // at a time (crossbeam-deque's injector): 2 in these 130 advances, none in the first 40.
+    let queue_blocks = steps.div_ceil(63) as usize;
+    assert!(count <= queue_blocks, "{steps} pooled advances allocated {count} times (the job queue: {queue_blocks})");
+    println!(
+        "allocations: none in co-simulation steps (3 cases), none in Model Exchange steps, {count} in {steps} pooled advances"
+    );
+}
