@@ -27,7 +27,8 @@ One run of this script measures, side by side on the same machine:
 - with --baseline DIR, the same loops for FMUs of another build (DIR/UavFormation_<N>.fmu), e.g.
   of an older commit, in the same run.
 
-Times are medians of --repeat runs (default 5). It prints a table and writes
+Times are medians of --repeat runs (default 5); the alternated figures are medians of
+ALTERNATED_SPLIT (3) times as many rounds of runs as many times shorter. It prints a table and writes
 target/bench/performance.png (ns per UAV-step against N) and target/bench/performance.csv.
 
     .venv/bin/python benchmarks/performance.py [--sizes 4 64 1024 10000] [--repeat 5]
@@ -66,6 +67,11 @@ INTERNAL = 10  # RK4 steps per doStep (step_size 0.01 s)
 # Internal RK4 steps per timed run and size: long enough to time, short enough for N = 10,000.
 TARGET_UAV_STEPS = {"kinematic": 4_000_000, "six_dof": 600_000}
 NUMPY_UAV_STEPS = 20_000  # NumPy: at least 10 RK4 steps
+# The alternated measurements (the sizes' flatness, NumPy against the FMU) take this many times
+# --repeat rounds of runs this many times shorter (the same time in all): this machine's speed
+# moves within seconds (the quartiles of one size's runs 20-30 % apart within a minute), and
+# the median of more, shorter runs lands nearer its typical speed.
+ALTERNATED_SPLIT = 3
 # doSteps under callgrind at N = 64 per aircraft model (other sizes: as many UAV-steps).
 CALLGRIND_STEPS_AT_64 = {"kinematic": 100, "six_dof": 20}
 
@@ -127,16 +133,17 @@ def fmu_loop(fmu: Path, model: str, threads: int | None = None):
 
 def sizes_alternated(fmus: dict[int, Path], floor_ns: float, repeat: int):
     """The kinematic doStep loop of every size in alternation (one run of each size per round,
-    `repeat` rounds, all instances alive), so that the machine's drift over the minutes between
+    ALTERNATED_SPLIT x `repeat` rounds, all instances alive), so that the machine's drift over the minutes between
     the sizes' own rows hits every size alike: per size, the median over the rounds of the time
     inside fmi2DoStep per UAV-step (the loop less the C floor's per-call time `floor_ns`)."""
     loops = {}
     for n, fmu in fmus.items():
-        loops[n] = (fmu_loop(fmu, "kinematic"), max(1, TARGET_UAV_STEPS["kinematic"] // (INTERNAL * n)))
+        steps = max(1, TARGET_UAV_STEPS["kinematic"] // (INTERNAL * n * ALTERNATED_SPLIT))
+        loops[n] = (fmu_loop(fmu, "kinematic"), steps)
     for loop, steps in loops.values():
-        loop.run(max(1, steps // 10))  # warm up
+        loop.run(max(1, steps // 3))  # warm up
     inside = {n: [] for n in loops}
-    for _ in range(repeat):
+    for _ in range(ALTERNATED_SPLIT * repeat):
         for n, (loop, steps) in loops.items():
             per_call = loop.run(steps) / steps * 1e9
             inside[n].append((per_call - floor_ns) / (INTERNAL * n))
@@ -188,16 +195,16 @@ def numpy_ns_per_uav_step(fmu, n, rk4_steps, repeat):
 
 def numpy_against_fmu(fmu, n, repeat):
     """The kinematic FMU's doStep loop and NumPy at N = n, one timed run of each per round,
-    `repeat` rounds (after a warm-up of each), so that a drift of this machine's speed hits both
+    ALTERNATED_SPLIT x `repeat` rounds (after a warm-up of each), so that a drift of this machine's speed hits both
     alike: the median of the rounds' ratios NumPy / FMU (ns per UAV-step)."""
     loop = fmu_loop(fmu, "kinematic")
-    steps = max(1, TARGET_UAV_STEPS["kinematic"] // (INTERNAL * n))
-    rk4_steps = max(10, NUMPY_UAV_STEPS // n)
+    steps = max(1, TARGET_UAV_STEPS["kinematic"] // (INTERNAL * n * ALTERNATED_SPLIT))
+    rk4_steps = max(10, NUMPY_UAV_STEPS // (n * ALTERNATED_SPLIT))
     f = NumpyFormation(str(fmu))
-    loop.run(max(1, steps // 10))
-    f.advance(max(1, rk4_steps // 10))
+    loop.run(max(1, steps // 3))
+    f.advance(max(1, rk4_steps // 3))
     ratios = []
-    for _ in range(repeat):
+    for _ in range(ALTERNATED_SPLIT * repeat):
         fmu_ns = loop.run(steps) / (steps * INTERNAL * n) * 1e9
         t0 = time.perf_counter()
         f.advance(rk4_steps)
