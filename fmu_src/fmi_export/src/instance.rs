@@ -284,7 +284,9 @@ impl<M: Model> Instance<M> {
     }
 
     /// Reads `vrs` into `out`: every reference is checked before anything is written.
-    fn get<T: Scalar>(&mut self, vrs: &[u32], out: &mut [T]) -> FmiResult {
+    /// Reads `vrs`, handing the k-th value to `put(k, value)` (so that a caller converting to
+    /// another representation, FMI 2.0's int Booleans, needs no buffer).
+    fn get<T: Scalar>(&mut self, vrs: &[u32], mut put: impl FnMut(usize, T)) -> FmiResult {
         let mut outputs = false;
         for &vr in vrs {
             if Some(vr) == self.time_vr && T::TYPE == VarType::Real {
@@ -302,15 +304,15 @@ impl<M: Model> Instance<M> {
         if outputs {
             self.evaluate();
         }
-        for (&vr, slot) in vrs.iter().zip(out.iter_mut()) {
+        for (k, &vr) in vrs.iter().enumerate() {
             if Some(vr) == self.time_vr
                 && let Some(time) = T::from_time(self.clock.now())
             {
-                *slot = time;
+                put(k, time);
                 continue;
             }
             let v = self.resolve(vr, T::TYPE)?;
-            *slot = match T::getter(&v.spec.access) {
+            let value = match T::getter(&v.spec.access) {
                 Some(Getter::Setting(get)) => get(&self.settings, v.index),
                 Some(Getter::Output(get)) => match &self.run {
                     Some(run) => get(run, v.index),
@@ -318,18 +320,30 @@ impl<M: Model> Instance<M> {
                 },
                 None => return Err(FmiError::failed("internal: a row without a getter of its type")),
             };
+            put(k, value);
         }
         Ok(())
     }
 
+    /// [`Instance::get`] into `out`, as many values as both `vrs` and `out` have.
+    fn get_into<T: Scalar>(&mut self, vrs: &[u32], out: &mut [T]) -> FmiResult {
+        let n = vrs.len().min(out.len());
+        self.get(&vrs[..n], |k, x| out[k] = x)
+    }
+
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> FmiResult {
-        self.get(vrs, out)
+        self.get_into(vrs, out)
     }
     pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> FmiResult {
-        self.get(vrs, out)
+        self.get_into(vrs, out)
     }
     pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> FmiResult {
-        self.get(vrs, out)
+        self.get_into(vrs, out)
+    }
+    /// Booleans as FMI 2.0's ints (1 true, 0 false), as many as both `vrs` and `out` have.
+    pub fn get_boolean_ints(&mut self, vrs: &[u32], out: &mut [i32]) -> FmiResult {
+        let n = vrs.len().min(out.len());
+        self.get(&vrs[..n], |k, x: bool| out[k] = i32::from(x))
     }
 
     /// Models of this layer have variables of three types only: any value reference of another
@@ -381,9 +395,12 @@ impl<M: Model> Instance<M> {
     /// Sets `vrs` to `values` all or nothing: every value is checked against its variable's rule
     /// first; after initialization, a change of tunable parameters is checked against the rules
     /// between variables on a copy and handed to the run only if it passes.
-    fn set<T: Scalar>(&mut self, vrs: &[u32], values: &[T]) -> FmiResult {
+    /// `value(k)` is the k-th value (so that a caller converting from another representation,
+    /// FMI 2.0's int Booleans, needs no buffer).
+    fn set<T: Scalar>(&mut self, vrs: &[u32], value: impl Fn(usize) -> T) -> FmiResult {
         let mut parameters = false;
-        for (&vr, &x) in vrs.iter().zip(values) {
+        for (k, &vr) in vrs.iter().enumerate() {
+            let x = value(k);
             if Some(vr) == self.time_vr {
                 return Err(FmiError::refused(format!(
                     "value reference {vr} is time, the independent variable: it moves with the steps (or {}SetTime)",
@@ -404,10 +421,10 @@ impl<M: Model> Instance<M> {
         let running = self.state.is_running();
         let mut next = if parameters && running { Some(self.settings.clone()) } else { None };
         let target = next.as_mut().unwrap_or(&mut self.settings);
-        for (&vr, &x) in vrs.iter().zip(values) {
+        for (k, &vr) in vrs.iter().enumerate() {
             let v = self.table.resolve(vr).ok_or_else(|| FmiError::failed("internal: value reference vanished"))?;
             if let Some(set) = T::setter(&v.spec.access) {
-                set(target, v.index, x);
+                set(target, v.index, value(k));
             }
         }
         if let Some(next) = next {
@@ -426,14 +443,25 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
+    /// [`Instance::set`] from `values`, as many as both `vrs` and `values` have.
+    fn set_from<T: Scalar>(&mut self, vrs: &[u32], values: &[T]) -> FmiResult {
+        let n = vrs.len().min(values.len());
+        self.set(&vrs[..n], |k| values[k])
+    }
+
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> FmiResult {
-        self.set(vrs, values)
+        self.set_from(vrs, values)
     }
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> FmiResult {
-        self.set(vrs, values)
+        self.set_from(vrs, values)
     }
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> FmiResult {
-        self.set(vrs, values)
+        self.set_from(vrs, values)
+    }
+    /// Booleans from FMI 2.0's ints (non-zero true), as many as both `vrs` and `values` have.
+    pub fn set_boolean_ints(&mut self, vrs: &[u32], values: &[i32]) -> FmiResult {
+        let n = vrs.len().min(values.len());
+        self.set(&vrs[..n], |k| values[k] != 0)
     }
 
     // ----- stepping ------------------------------------------------------------------------
@@ -555,7 +583,7 @@ impl<M: Model> Instance<M> {
     pub fn get_continuous_states(&mut self, out: &mut [f64]) -> FmiResult {
         self.check_count(out.len(), "nx")?;
         let vrs = std::mem::take(&mut self.state_vrs); // no copy on the integrator's path
-        let result = self.get(&vrs, out);
+        let result = self.get_into(&vrs, out);
         self.state_vrs = vrs;
         result
     }
@@ -594,7 +622,7 @@ impl<M: Model> Instance<M> {
             return Err(FmiError::refused(format!("ni = {}, but this FMU has {ni} event indicators", out.len())));
         }
         let vrs = std::mem::take(&mut self.indicator_vrs); // no copy on the integrator's path
-        let result = self.get(&vrs, out);
+        let result = self.get_into(&vrs, out);
         self.indicator_vrs = vrs;
         result
     }

@@ -2,8 +2,9 @@
 //! steps, which size the state's scratch buffers, an importer's loop of co-simulation steps (set
 //! the inputs, fmi2DoStep, get every output) or of Model Exchange evaluations (set time and
 //! states, get derivatives, event indicators and outputs, complete the integrator step) calls
-//! the allocator not once, with either aircraft model (and the 6-DOF's gusts); neither does the formation's `advance`
-//! on a thread pool, but for the pool's own job queue.
+//! the allocator not once, with either aircraft model (and the 6-DOF's gusts), every output
+//! type read (FMI 2.0's int Booleans converted without a buffer); neither does the formation's
+//! `advance` on a thread pool, but for the pool's own job queue.
 //!
 //! The count is of every allocation in this test process (a counting global allocator), on any
 //! thread: this binary has no test harness (`harness = false`: libtest's threads would allocate
@@ -64,14 +65,20 @@ const KINEMATIC: i32 = 1;
 const SIX_DOF: i32 = 2;
 const MODERATE_GUSTS: i32 = 2;
 
-/// An initialized instance of `kind` with the Integer parameters `integers` (by name), with the value references of its Real
-/// outputs and of the target's position inputs (looked up before the counts: a lookup by name
-/// makes the names it compares).
+/// An initialized instance of `kind` with the Integer parameters `integers` (by name), and the
+/// value references an importer's loop uses, looked up before the counts (a lookup by name makes
+/// the names it compares): the outputs of each type, the target's position and the Boolean
+/// `failed` inputs.
 struct Instance {
     c: fmi2Component,
     table: Table<UavFormation>,
     outputs: Vec<u32>,
+    integer_outputs: Vec<u32>,
+    boolean_outputs: Vec<u32>,
     target: [u32; 2],
+    failed: Vec<u32>,
+    /// false for every `failed` input.
+    healthy: Vec<fmi2Boolean>,
     _callbacks: Box<fmi2CallbackFunctions>,
 }
 
@@ -89,12 +96,27 @@ impl Instance {
         let c = unsafe { fmi2Instantiate(name.as_ptr(), kind, guid.as_ptr(), null(), &*callbacks, 0, 0) };
         assert!(!c.is_null(), "instantiate");
         let table = Table::<UavFormation>::of(UAVS);
-        let outputs = table
-            .iter()
-            .filter(|v| v.spec.causality == Causality::Output && v.spec.access.var_type() == VarType::Real)
-            .map(|v| v.vr)
-            .collect();
-        let mut f = Instance { c, table, outputs, target: [0; 2], _callbacks: callbacks };
+        let of = |causality: Causality, var_type: VarType| -> Vec<u32> {
+            let rows = table.iter().filter(|v| v.spec.causality == causality && v.spec.access.var_type() == var_type);
+            rows.map(|v| v.vr).collect()
+        };
+        let (outputs, integer_outputs) =
+            (of(Causality::Output, VarType::Real), of(Causality::Output, VarType::Integer));
+        let (boolean_outputs, failed) =
+            (of(Causality::Output, VarType::Boolean), of(Causality::Input, VarType::Boolean));
+        assert!(!boolean_outputs.is_empty() && !failed.is_empty() && !integer_outputs.is_empty());
+        let (target, healthy) = ([0; 2], vec![0; failed.len()]);
+        let mut f = Instance {
+            c,
+            table,
+            outputs,
+            integer_outputs,
+            boolean_outputs,
+            target,
+            failed,
+            healthy,
+            _callbacks: callbacks,
+        };
         f.target = [f.vr("target_north"), f.vr("target_east")];
         unsafe {
             assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), OK);
@@ -118,24 +140,45 @@ impl Drop for Instance {
     }
 }
 
-/// Co-simulation steps of 0.1 s from `t0`: the target's position set, the step, every Real
-/// output read, as an importer's loop does.
-fn co_simulation_steps(f: &Instance, t0: f64, steps: u32, out: &mut [f64]) {
+/// Where an importer's loop reads the outputs (Real, Integer, Boolean).
+struct Outputs(Vec<f64>, Vec<i32>, Vec<fmi2Boolean>);
+
+impl Outputs {
+    fn of(f: &Instance) -> Outputs {
+        Outputs(vec![0.0; f.outputs.len()], vec![0; f.integer_outputs.len()], vec![0; f.boolean_outputs.len()])
+    }
+
+    /// Every output, each type in one call.
+    fn read(&mut self, f: &Instance) {
+        unsafe {
+            assert_eq!(fmi2GetReal(f.c, f.outputs.as_ptr(), f.outputs.len(), self.0.as_mut_ptr()), OK);
+            let ints = &f.integer_outputs;
+            assert_eq!(fmi2GetInteger(f.c, ints.as_ptr(), ints.len(), self.1.as_mut_ptr()), OK);
+            let bools = &f.boolean_outputs;
+            assert_eq!(fmi2GetBoolean(f.c, bools.as_ptr(), bools.len(), self.2.as_mut_ptr()), OK);
+        }
+    }
+}
+
+/// Co-simulation steps of 0.1 s from `t0`: the inputs set (the target's position, every
+/// `failed` flag false), the step, every output read, as an importer's loop does.
+fn co_simulation_steps(f: &Instance, t0: f64, steps: u32, out: &mut Outputs) {
     for k in 0..steps {
         let t = t0 + 0.1 * f64::from(k);
         let position = [10.0 * (0.01 * t).sin(), -5.0];
         unsafe {
             assert_eq!(fmi2SetReal(f.c, f.target.as_ptr(), 2, position.as_ptr()), OK);
+            assert_eq!(fmi2SetBoolean(f.c, f.failed.as_ptr(), f.failed.len(), f.healthy.as_ptr()), OK);
             assert_eq!(fmi2DoStep(f.c, t, 0.1, 1), OK, "step at {t}");
-            assert_eq!(fmi2GetReal(f.c, f.outputs.as_ptr(), f.outputs.len(), out.as_mut_ptr()), OK);
         }
+        out.read(f);
     }
 }
 
 /// Model Exchange: `steps` explicit Euler steps of 0.01 s from `t0` of the importer's own
 /// integrator, each evaluating the derivatives, event indicators and outputs and completing the
 /// step. `x`, `dx` and `z` are the importer's vectors (state, derivative, indicators).
-fn exchange_steps(f: &Instance, t0: f64, steps: u32, vectors: (&mut [f64], &mut [f64], &mut [f64]), out: &mut [f64]) {
+fn exchange_steps(f: &Instance, t0: f64, steps: u32, vectors: (&mut [f64], &mut [f64], &mut [f64]), out: &mut Outputs) {
     let (x, dx, z) = vectors;
     let (mut enter, mut stop) = (0, 0);
     for k in 0..steps {
@@ -145,7 +188,9 @@ fn exchange_steps(f: &Instance, t0: f64, steps: u32, vectors: (&mut [f64], &mut 
             assert_eq!(fmi2SetContinuousStates(f.c, x.as_ptr(), x.len()), OK);
             assert_eq!(fmi2GetDerivatives(f.c, dx.as_mut_ptr(), dx.len()), OK);
             assert_eq!(fmi2GetEventIndicators(f.c, z.as_mut_ptr(), z.len()), OK);
-            assert_eq!(fmi2GetReal(f.c, f.outputs.as_ptr(), f.outputs.len(), out.as_mut_ptr()), OK);
+        }
+        out.read(f);
+        unsafe {
             assert_eq!(fmi2CompletedIntegratorStep(f.c, 1, &mut enter, &mut stop), OK);
         }
         assert_eq!((enter, stop), (0, 0), "no event at {t}");
@@ -163,7 +208,7 @@ fn main() {
     ];
     for (name, integers) in cases {
         let f = Instance::new(fmi2Type_fmi2CoSimulation, integers);
-        let mut out = vec![0.0; f.outputs.len()];
+        let mut out = Outputs::of(&f);
         co_simulation_steps(&f, 0.0, 3, &mut out); // sizes the buffers
         let count = allocations_of(|| co_simulation_steps(&f, 0.3, 50, &mut out));
         assert_eq!(count, 0, "{name}: 50 co-simulation steps allocated {count} times");
@@ -172,7 +217,7 @@ fn main() {
     let f = Instance::new(fmi2Type_fmi2ModelExchange, &[("uav_model", KINEMATIC)]);
     let nx = f.table.state_references().len();
     let (mut x, mut dx, mut z) = (vec![0.0; nx], vec![0.0; nx], vec![0.0; f.table.indicator_references().len()]);
-    let mut out = vec![0.0; f.outputs.len()];
+    let mut out = Outputs::of(&f);
     let mut info = unsafe { std::mem::zeroed::<fmi2EventInfo>() };
     unsafe {
         assert_eq!(fmi2NewDiscreteStates(f.c, &mut info), OK);

@@ -48,13 +48,7 @@ macro_rules! fmi2_functions {
         fmi2GetBoolean(vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Boolean)
             in READABLE => |inst| {
                 let vrs = $crate::ffi::slice(vr, nvr, "vr")?;
-                let out = $crate::ffi::slice_mut(value, nvr, "value")?;
-                let mut values = vec![false; nvr];
-                inst.get_boolean(vrs, &mut values)?;
-                for (slot, v) in out.iter_mut().zip(values) {
-                    *slot = fmi2Boolean::from(v);
-                }
-                Ok(())
+                inst.get_boolean_ints(vrs, $crate::ffi::slice_mut(value, nvr, "value")?)
             };
         fmi2GetString(vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2String)
             in READABLE => |inst| {
@@ -73,9 +67,8 @@ macro_rules! fmi2_functions {
             );
         fmi2SetBoolean(vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Boolean)
             in WRITABLE => |inst| {
-                let values: Vec<bool> =
-                    $crate::ffi::slice(value, nvr, "value")?.iter().map(|&b| b != 0).collect();
-                inst.set_boolean($crate::ffi::slice(vr, nvr, "vr")?, &values)
+                let values = $crate::ffi::slice(value, nvr, "value")?;
+                inst.set_boolean_ints($crate::ffi::slice(vr, nvr, "vr")?, values)
             };
         fmi2SetString(vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2String)
             in WRITABLE => |inst| {
