@@ -24,9 +24,11 @@ mod one_thread_step;
 mod pool;
 mod pooled_step;
 mod stage;
+mod team;
 mod workspace;
 pub use exchange::STATES_PER_UAV;
 use pool::Pool;
+use rayon::ThreadPool;
 use workspace::{Geometry, Workspace};
 
 impl StateVector for DesiredCopies {
@@ -283,9 +285,27 @@ impl<A: Aircraft> Formation<A> {
 
     /// The RK4 steps of `advance`, landing on every event in between.
     fn integrate_to(&mut self, t_end: f64, events: &mut Vec<FormationEvent>) {
-        let h = self.params.step_size;
         // Taken out for the loop, so that the right-hand side can borrow the formation.
         let mut ws = std::mem::take(&mut self.workspace);
+        // On the pool (inside it: `advance`), its threads a team for the whole loop (`team.rs`).
+        match self.pool.get().map(ThreadPool::current_num_threads) {
+            Some(members) => {
+                team::with_team(members - 1, |lead| self.integrate_steps(t_end, events, &mut ws, Some(lead)))
+            }
+            None => self.integrate_steps(t_end, events, &mut ws, None),
+        }
+        self.workspace = ws;
+    }
+
+    /// [`Formation::integrate_to`]'s loop, in the workspace `ws`, by the pool's team `lead`.
+    fn integrate_steps(
+        &mut self,
+        t_end: f64,
+        events: &mut Vec<FormationEvent>,
+        ws: &mut Workspace<A::State, A::Frame>,
+        mut lead: Option<&mut team::Lead<'_>>,
+    ) {
+        let h = self.params.step_size;
         let mut pending = self.pending_events();
         while self.time < t_end {
             let stop = pending.next.map_or(t_end, |te| te.min(t_end));
@@ -299,7 +319,7 @@ impl<A: Aircraft> Formation<A> {
             // ulp (when time < stop / 2 the difference is rounded).
             let t_next = if self.time + dt >= stop { stop } else { self.time + dt };
             let mut state = std::mem::take(&mut self.state);
-            self.rk4_step(self.time, &mut state, dt, &mut ws);
+            self.rk4_step(self.time, &mut state, dt, ws, lead.as_deref_mut());
             self.state = state;
             self.time = t_next;
             // Events change only when one fires, and `fire_due_events` has work only once the
@@ -310,7 +330,6 @@ impl<A: Aircraft> Formation<A> {
                 pending = self.pending_events();
             }
         }
-        self.workspace = ws;
     }
 
     /// One standard normal sample per gust filter (u, v, w) per UAV, lost ones included (so each

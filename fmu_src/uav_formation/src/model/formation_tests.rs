@@ -513,7 +513,7 @@ fn one_thread_step_is_the_textbook_step() {
         let (t, h) = (f.time, 0.01);
         let mut ws = Workspace { noise: noise.clone(), ..Workspace::default() };
         let mut fused = f.state.clone();
-        f.rk4_step(t, &mut fused, h, &mut ws);
+        f.rk4_step(t, &mut fused, h, &mut ws, None);
         let (mut textbook, mut buffers, mut geometry) = (f.state.clone(), Rk4Buffers::default(), Geometry::default());
         rk4_step_in_place(t, &mut textbook, h, &mut buffers, |t, x, rate| {
             f.derivative_into(t, x, &noise, &mut geometry, rate)

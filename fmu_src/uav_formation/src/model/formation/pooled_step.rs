@@ -24,6 +24,7 @@
 //! bits as on one thread (`threads_give_the_same_bits`). When the halos would not be small
 //! against the ranges (a formation with long gaps of lost UAVs), the step runs on one thread.
 
+use super::team::{Lead, TeamJob};
 use super::workspace::{ThreadBuffers, Workspace};
 use super::{Formation, FormationState};
 use crate::model::aircraft::{Aircraft, GustNoise};
@@ -31,8 +32,6 @@ use crate::model::formation::stage::{Positions, Range};
 use crate::model::integrator::{Rk4Buffers, set_scaled_slice, set_sum4_slice};
 use crate::model::lanes::LANES;
 use crate::model::phase::{DesiredCopies, OrbitBlocks};
-use rayon::ThreadPool;
-use rayon::prelude::*;
 use std::ops::Range as Span;
 use std::sync::{Mutex, PoisonError};
 
@@ -73,12 +72,60 @@ pub(super) fn windows_pay(n: usize, chunk: usize, reach: usize) -> bool {
     chunk < n && 2 * 4 * reach * LANES <= chunk
 }
 
+/// The end state's slots of the ranges of one step, each written by the member that claims
+/// the range.
+struct RangesOut<S> {
+    aircraft: *mut S,
+    copies: *mut DesiredCopies,
+    n: usize,
+}
+
+// SAFETY: the pointers are a `FormationState`'s buffers of `n` UAVs, borrowed mutably for the
+// step; each range's slots (disjoint) are written by the one member that claimed the range.
+unsafe impl<S: Send> Sync for RangesOut<S> {}
+
+/// One RK4 step's ranges as the team's job (`team.rs`).
+struct WindowJob<'a, A: Aircraft> {
+    formation: &'a Formation<A>,
+    t: f64,
+    h: f64,
+    x: &'a FormationState<A::State>,
+    out: RangesOut<A::State>,
+    chunk: usize,
+    count: usize,
+    reach: usize,
+    noise: &'a [GustNoise],
+    per_thread: &'a [Mutex<ThreadBuffers<A::State, A::Frame>>],
+}
+
+impl<A: Aircraft> TeamJob for WindowJob<'_, A> {
+    fn run(&self, range: usize, member: usize) {
+        let (aircraft, copies, n) = (self.out.aircraft, self.out.copies, self.out.n);
+        let lo = (range * self.chunk).min(n);
+        let len = self.chunk.min(n - lo);
+        // SAFETY: `lo + len <= n`, within both buffers; the team runs each range of a step once,
+        // so no other member touches these slots during the step (`RangesOut`).
+        let out = unsafe {
+            (std::slice::from_raw_parts_mut(aircraft.add(lo), len), std::slice::from_raw_parts_mut(copies.add(lo), len))
+        };
+        // A member runs one range at a time, so its buffers are its own until it is done.
+        let buffers = &self.per_thread[member % self.per_thread.len()];
+        let mut buffers = buffers.lock().unwrap_or_else(PoisonError::into_inner);
+        let (first, blocks) = (lo / LANES, len.div_ceil(LANES));
+        let step =
+            WindowStep { t: self.t, h: self.h, x: self.x, first, blocks, count: self.count, reach: self.reach, out };
+        self.formation.window_step(step, &mut buffers, self.noise);
+    }
+}
+
 impl<A: Aircraft> Formation<A> {
-    /// One RK4 step of `h` from `x` at `t` on `pool`: the ranges' windows (the module's list),
-    /// or on one thread when the halos would not be small against the ranges.
+    /// One RK4 step of `h` from `x` at `t` by the `members` of the pool's team `lead` (the
+    /// ranges' windows, the module's list), or on one thread when the halos would not be small
+    /// against the ranges.
     pub(super) fn rk4_step_pooled(
         &self,
-        pool: &ThreadPool,
+        lead: &mut Lead<'_>,
+        members: usize,
         t: f64,
         x: &mut FormationState<A::State>,
         h: f64,
@@ -91,24 +138,13 @@ impl<A: Aircraft> Formation<A> {
         }
         let Workspace { next_state, per_thread, noise, .. } = ws;
         next_state.size_like(x);
-        let threads = pool.current_num_threads();
-        if per_thread.len() != threads {
-            per_thread.resize_with(threads, || Mutex::new(ThreadBuffers::default()));
+        if per_thread.len() != members {
+            per_thread.resize_with(members, || Mutex::new(ThreadBuffers::default()));
         }
-        let (x_now, noise, per_thread) = (&*x, &noise[..], &per_thread[..]);
+        let out = RangesOut { aircraft: next_state.aircraft.as_mut_ptr(), copies: next_state.copies.as_mut_ptr(), n };
         let count = n.div_ceil(LANES);
-        let ranges = (next_state.aircraft.par_chunks_mut(chunk), next_state.copies.par_chunks_mut(chunk));
-        pool.install(|| {
-            ranges.into_par_iter().enumerate().for_each(|(j, out)| {
-                // A range runs on one thread from start to end (it starts no tasks), so the
-                // thread's buffers are its own until it is done.
-                let me = rayon::current_thread_index().unwrap_or(0) % per_thread.len();
-                let mut buffers = per_thread[me].lock().unwrap_or_else(PoisonError::into_inner);
-                let (first, blocks) = (j * chunk / LANES, out.0.len().div_ceil(LANES));
-                let step = WindowStep { t, h, x: x_now, first, blocks, count, reach, out };
-                self.window_step(step, &mut buffers, noise);
-            })
-        });
+        let job = WindowJob { formation: self, t, h, x: &*x, out, chunk, count, reach, noise, per_thread };
+        lead.step(&job, n.div_ceil(chunk));
         std::mem::swap(x, next_state);
     }
 

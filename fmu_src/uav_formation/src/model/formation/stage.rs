@@ -2,11 +2,14 @@
 //! kinematics and orbit position (the orbit angles in lanes), then, once every angle is known,
 //! each UAV's coordination with its neighbours, its commands and the aircraft's rates (their
 //! transcendental functions in lanes too: `Aircraft::derivatives`). On the pool of the `threads`
-//! parameter each range takes the whole RK4 step over a window around it (`pooled_step.rs`), and
+//! parameter each range takes the whole RK4 step over a window around it (`pooled_step.rs`, the
+//! pool's threads a team for the advance: `team.rs`), and
 //! the outputs' positions run range by range; every UAV's numbers are computed by the same
 //! operations whatever the split (lanes are independent), so the results are the same bits with
 //! any number of threads.
 
+use super::pooled_step::windows_pay;
+use super::team::{Lead, with_team};
 use super::workspace::{Geometry, Workspace};
 use super::{Formation, FormationState};
 use crate::model::aircraft::{Aircraft, GustNoise};
@@ -228,16 +231,24 @@ impl<A: Aircraft> Formation<A> {
     /// around it (`pooled_step.rs`). Both perform the operations of
     /// `integrator::rk4_step_in_place` over `derivative_into`, in their order, so the result is
     /// the same bits (`one_thread_step_is_the_textbook_step`, `threads_give_the_same_bits`).
+    /// `lead`: the pool's team of the advance (`team.rs`); without one, a step on the pool that
+    /// takes windows forms its own.
     pub(super) fn rk4_step(
         &self,
         t: f64,
         x: &mut FormationState<A::State>,
         h: f64,
         ws: &mut Workspace<A::State, A::Frame>,
+        lead: Option<&mut Lead<'_>>,
     ) {
-        match self.pool.get() {
-            Some(pool) => self.rk4_step_pooled(pool, t, x, h, ws),
-            None => self.rk4_step_of(t, x, h, ws),
+        let n = x.aircraft.len();
+        match (self.pool.get(), lead) {
+            (Some(pool), Some(lead)) => self.rk4_step_pooled(lead, pool.current_num_threads(), t, x, h, ws),
+            (Some(pool), None) if windows_pay(n, self.chunk(n), self.neighbours.reach()) => {
+                let members = pool.current_num_threads();
+                pool.install(|| with_team(members - 1, |lead| self.rk4_step_pooled(lead, members, t, x, h, ws)))
+            }
+            _ => self.rk4_step_of(t, x, h, ws),
         }
     }
 }
