@@ -139,7 +139,12 @@ impl<A: Aircraft> Formation<A> {
         let Workspace { next_state, per_thread, noise, .. } = ws;
         next_state.size_like(x);
         if per_thread.len() != members {
+            // Every member's buffers sized now, at the first step, not at a member's first range
+            // (which a member that starts late takes in a later advance).
             per_thread.resize_with(members, || Mutex::new(ThreadBuffers::default()));
+            for buffers in per_thread.iter_mut() {
+                buffers.get_mut().unwrap_or_else(PoisonError::into_inner).size_like(x);
+            }
         }
         let out = RangesOut { aircraft: next_state.aircraft.as_mut_ptr(), copies: next_state.copies.as_mut_ptr(), n };
         let count = n.div_ceil(LANES);
@@ -156,12 +161,9 @@ impl<A: Aircraft> Formation<A> {
         noise: &[GustNoise],
     ) {
         let WindowStep { t, h, x, first, blocks, count, reach, out: (out, out_copies) } = step;
+        buffers.size_like(x);
         let ThreadBuffers { rk4: Rk4Buffers { rates: ks, stage }, geometry: geo } = buffers;
-        for buffer in ks.iter_mut().chain([&mut *stage]) {
-            buffer.size_like(x);
-        }
         let n = x.aircraft.len();
-        geo.size(n);
         let uavs = |b: &Span<usize>| LANES * b.start..(LANES * b.end).min(n);
         let target = |t: f64| self.environment.target_at(t - self.step_start);
         // The stages' times and the stage states' steps from x (rk4_step_in_place's).

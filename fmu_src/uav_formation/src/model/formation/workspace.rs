@@ -108,6 +108,17 @@ pub(super) struct ThreadBuffers<S, F> {
     pub(super) geometry: Geometry<F>,
 }
 
+impl<S: Clone, F: Copy + Default> ThreadBuffers<S, F> {
+    /// Sized for the formation of `x` (no allocation when they are).
+    pub(super) fn size_like(&mut self, x: &FormationState<S>) {
+        let Rk4Buffers { rates, stage } = &mut self.rk4;
+        for buffer in rates.iter_mut().chain([stage]) {
+            buffer.size_like(x);
+        }
+        self.geometry.size(x.aircraft.len());
+    }
+}
+
 impl<S, F> Default for ThreadBuffers<S, F> {
     fn default() -> Self {
         ThreadBuffers {
