@@ -192,15 +192,26 @@ pub(super) fn with_team<R: Send>(helpers: usize, lead: impl FnOnce(&mut Lead<'_>
 mod tests {
     use super::{TeamJob, with_team};
     use std::sync::atomic::{AtomicUsize, Ordering};
+    use std::sync::{Mutex, PoisonError};
 
-    /// Counts each range's runs and which members ran any.
-    struct Count {
+    /// Counts each range's runs and which members ran any, and checks that a member's number
+    /// is one thread's (the members' per-thread buffers rest on it).
+    struct Count<'a> {
         runs: Vec<AtomicUsize>,
         members: Vec<AtomicUsize>,
+        threads: &'a [Mutex<Option<usize>>],
     }
 
-    impl TeamJob for Count {
+    impl TeamJob for Count<'_> {
         fn run(&self, range: usize, member: usize) {
+            let thread = rayon::current_thread_index();
+            let mut owner = self.threads[member].lock().unwrap_or_else(PoisonError::into_inner);
+            assert_eq!(
+                *owner.get_or_insert(thread.unwrap_or(usize::MAX)),
+                thread.unwrap_or(usize::MAX),
+                "member {member}"
+            );
+            drop(owner);
             // A little work, so that the members overlap.
             let mut x = range as f64;
             for _ in 0..2000 {
@@ -213,13 +224,15 @@ mod tests {
     }
 
     /// Every range of every step runs exactly once, whatever the team's size (one member on a
-    /// pool of one thread: the lead does it all), over many steps of different sizes.
+    /// pool of one thread: the lead does it all), over many steps of different sizes; each
+    /// member number stays with one thread.
     #[test]
     fn every_range_of_every_step_runs_once() {
         for threads in [1, 2, 4] {
             let Ok(pool) = rayon::ThreadPoolBuilder::new().num_threads(threads).build() else {
                 panic!("a pool of {threads}");
             };
+            let owners: Vec<Mutex<Option<usize>>> = (0..threads).map(|_| Mutex::new(None)).collect();
             let members = pool.install(|| {
                 with_team(threads - 1, |lead| {
                     let seen: Vec<AtomicUsize> = (0..threads).map(|_| AtomicUsize::new(0)).collect();
@@ -228,6 +241,7 @@ mod tests {
                         let job = Count {
                             runs: (0..ranges).map(|_| AtomicUsize::new(0)).collect(),
                             members: (0..threads).map(|_| AtomicUsize::new(0)).collect(),
+                            threads: &owners,
                         };
                         lead.step(&job, ranges);
                         let runs: Vec<usize> = job.runs.iter().map(|r| r.load(Ordering::Relaxed)).collect();
@@ -240,9 +254,41 @@ mod tests {
                 })
             });
             assert_eq!(members.iter().sum::<usize>(), (0..300).map(|s| 1 + s % 17).sum::<usize>());
-            if threads > 1 {
-                assert!(members[1..].iter().any(|&m| m > 0), "the other members took no range: {members:?}");
+        }
+    }
+
+    /// Each range waits (up to 10 s) until every member but the lead has a range: one range per
+    /// member, each member's number a bit of `seen`.
+    struct Rendezvous {
+        seen: AtomicUsize,
+        others: u32,
+    }
+
+    impl TeamJob for Rendezvous {
+        fn run(&self, _range: usize, member: usize) {
+            if member > 0 {
+                self.seen.fetch_or(1 << member, Ordering::AcqRel);
             }
+            let start = std::time::Instant::now();
+            while self.seen.load(Ordering::Acquire).count_ones() < self.others && start.elapsed().as_secs() < 10 {
+                std::thread::sleep(std::time::Duration::from_millis(1));
+            }
+        }
+    }
+
+    /// Every other member takes ranges, each under its own number: with as many ranges as
+    /// members, each held until all the others have one (the members start late on a busy
+    /// machine, so the ranges wait for them).
+    #[test]
+    fn every_member_takes_ranges_under_its_own_number() {
+        for threads in [2, 4] {
+            let Ok(pool) = rayon::ThreadPoolBuilder::new().num_threads(threads).build() else {
+                panic!("a pool of {threads}");
+            };
+            let job = Rendezvous { seen: AtomicUsize::new(0), others: threads as u32 - 1 };
+            pool.install(|| with_team(threads - 1, |lead| lead.step(&job, threads)));
+            let seen = job.seen.load(Ordering::Relaxed);
+            assert_eq!(seen, (1 << threads) - 2, "the members with a range on {threads} threads: {seen:b}");
         }
     }
 
