@@ -287,12 +287,16 @@ impl<A: Aircraft> Formation<A> {
     fn integrate_to(&mut self, t_end: f64, events: &mut Vec<FormationEvent>) {
         // Taken out for the loop, so that the right-hand side can borrow the formation.
         let mut ws = std::mem::take(&mut self.workspace);
-        // On the pool (inside it: `advance`), its threads a team for the whole loop (`team.rs`).
+        // On the pool (inside it: `advance`), its threads a team for the whole loop (`team.rs`)
+        // when the steps take windows; otherwise the steps run on this thread and the others
+        // sleep (a team's members would wait through the whole advance awake).
+        let n = self.state.aircraft.len();
+        let windows = pooled_step::windows_pay(n, self.chunk(n), self.neighbours.reach());
         match self.pool.get().map(ThreadPool::current_num_threads) {
-            Some(members) => {
+            Some(members) if windows => {
                 team::with_team(members - 1, |lead| self.integrate_steps(t_end, events, &mut ws, Some(lead)))
             }
-            None => self.integrate_steps(t_end, events, &mut ws, None),
+            _ => self.integrate_steps(t_end, events, &mut ws, None),
         }
         self.workspace = ws;
     }
