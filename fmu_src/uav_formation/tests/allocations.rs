@@ -4,7 +4,7 @@
 //! states, get derivatives, event indicators and outputs, complete the integrator step) calls
 //! the allocator not once, with either aircraft model (and the 6-DOF's gusts), every output
 //! type read (FMI 2.0's int Booleans converted without a buffer); neither does the formation's
-//! `advance` on a thread pool, but for the pool's own job queue.
+//! `advance` on a thread pool, but for rayon's own now and then.
 //!
 //! The count is of every allocation in this test process (a counting global allocator), on any
 //! thread: this binary has no test harness (`harness = false`: libtest's threads would allocate
@@ -239,10 +239,12 @@ fn main() {
             assert!(sim.advance(0.3 + 0.1 * f64::from(k), env).is_empty(), "no event");
         }
     });
-    // rayon's queue of jobs from outside the pool (one per `advance`) takes a block of 63 slots
-    // at a time (crossbeam-deque's injector): 2 in these 130 advances, none in the first 40.
-    let queue_blocks = steps.div_ceil(63) as usize;
-    assert!(count <= queue_blocks, "{steps} pooled advances allocated {count} times (the job queue: {queue_blocks})");
+    // An allocation of the formation's in every advance would make `steps` at least; rayon's
+    // own come now and then: its queue of jobs from outside the pool (one per `advance`) takes
+    // a block of 63 at a time (crossbeam-deque's injector: 2 in these 130 advances on a quiet
+    // machine), and on a busy one a few more (5 in one run of the test suite, which the bound
+    // of one per 63 advances failed).
+    assert!((count as u32) < steps, "{steps} pooled advances allocated {count} times: one per advance or more");
     println!(
         "allocations: none in co-simulation steps (3 cases), none in Model Exchange steps, {count} in {steps} pooled advances"
     );
