@@ -1,6 +1,6 @@
 //! One RK4 step on the formation's pool with one wait: each range of UAVs takes the whole step
-//! by itself, its four stages over a window of blocks around it, and the pool waits once, for
-//! the end states of all ranges.
+//! by itself, its four stages over a window of blocks around it, and the advance's team of the
+//! pool's threads (`team.rs`) waits once, for the end states of all ranges.
 //!
 //! A block's rates read its neighbours' orbit angles at the same stage, and the neighbours are at
 //! most `reach` blocks away (`Links::reach`: 1 in the formation's order, lost UAVs skipped). So a
@@ -17,7 +17,7 @@
 //!
 //! The halos are computed by both ranges that border them (a few blocks per side, against
 //! hundreds in a range), instead of the pool waiting for all ranges four times per step. Each
-//! thread keeps its own stage buffers, sized for the whole formation so that every UAV keeps
+//! team member keeps its own stage buffers, sized for the whole formation so that every UAV keeps
 //! its index (`ThreadBuffers`), and a range's four stages run while its data are in that core's
 //! cache. Every UAV's numbers are the operations of `integrator::rk4_step_in_place` over
 //! `derivative_into` in their order, whichever window computes them, so the result is the same

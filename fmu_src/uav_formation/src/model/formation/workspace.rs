@@ -93,8 +93,9 @@ pub(super) struct Workspace<S, F> {
     /// The pooled step's end state, range by range (`pooled_step.rs`); it then trades places
     /// with the state.
     pub(super) next_state: FormationState<S>,
-    /// Each pool thread's stage buffers for the pooled step's windows, by the thread's index
-    /// (locked by the one thread that runs a range at a time: never contended).
+    /// Each pool thread's stage buffers for the pooled step's windows, by its number in the
+    /// advance's team (`team.rs`; locked by the one member that runs a range at a time: never
+    /// contended), all sized at the first pooled step.
     pub(super) per_thread: Vec<Mutex<ThreadBuffers<S, F>>>,
     /// The step's gust noise, one entry per UAV (empty without gusts).
     pub(super) noise: Vec<GustNoise>,
