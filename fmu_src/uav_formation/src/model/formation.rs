@@ -28,7 +28,6 @@ mod team;
 mod workspace;
 pub use exchange::STATES_PER_UAV;
 use pool::Pool;
-use rayon::ThreadPool;
 use workspace::{Geometry, Workspace};
 
 impl StateVector for DesiredCopies {
@@ -292,9 +291,10 @@ impl<A: Aircraft> Formation<A> {
         // sleep (a team's members would wait through the whole advance awake).
         let n = self.state.aircraft.len();
         let windows = pooled_step::windows_pay(n, self.chunk(n), self.neighbours.reach());
-        match self.pool.get().map(ThreadPool::current_num_threads) {
-            Some(members) if windows => {
-                team::with_team(members - 1, |lead| self.integrate_steps(t_end, events, &mut ws, Some(lead)))
+        match self.pool.get() {
+            Some(_) if windows => {
+                let helpers = self.pool.members() - 1;
+                team::with_team(helpers, |lead| self.integrate_steps(t_end, events, &mut ws, Some(lead)))
             }
             _ => self.integrate_steps(t_end, events, &mut ws, None),
         }

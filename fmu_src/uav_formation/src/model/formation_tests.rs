@@ -575,6 +575,25 @@ fn threads_start_one_pool_of_that_many_threads_and_keep_it() {
     assert_eq!(all.pool.get().map_or(1, |p| p.current_num_threads()), cores, "0 = one per core");
 }
 
+/// More threads than cores: the pool has them all, but an advance's team (whose members wait
+/// for each other awake) takes at most one per core, and only those keep stage buffers.
+#[test]
+fn a_team_takes_at_most_one_thread_per_core() {
+    let env = Environment::default();
+    let cores = std::thread::available_parallelism().map_or(1, usize::from);
+    let threads = cores + 2;
+    let mut f = start(FormationParams { threads: i32::try_from(threads).expect("a few"), ..kinematic(1030) });
+    f.advance(0.1, env);
+    assert_eq!(f.pool.get().map(|p| p.current_num_threads()), Some(threads), "the pool has the threads asked for");
+    assert_eq!(f.pool.members(), cores);
+    assert_eq!(f.workspace.per_thread.len(), cores, "stage buffers for the team's members only");
+    let mut two = start(FormationParams { threads: 2, ..kinematic(1030) });
+    two.advance(0.1, env);
+    assert_eq!(two.pool.members(), cores.min(2));
+    let one = start(FormationParams { threads: 1, ..kinematic(1030) });
+    assert_eq!(one.pool.members(), 1, "no pool: the advance's own thread");
+}
+
 /// The ranges of a stage (stage.rs): all UAVs in one range on one thread or up to 256 UAVs;
 /// otherwise eight ranges per thread, at least 256 UAVs each and a multiple of the lane width.
 /// (The results are the same with any split; this pins the split that pays.)

@@ -243,9 +243,9 @@ impl<A: Aircraft> Formation<A> {
     ) {
         let n = x.aircraft.len();
         match (self.pool.get(), lead) {
-            (Some(pool), Some(lead)) => self.rk4_step_pooled(lead, pool.current_num_threads(), t, x, h, ws),
+            (Some(_), Some(lead)) => self.rk4_step_pooled(lead, self.pool.members(), t, x, h, ws),
             (Some(pool), None) if windows_pay(n, self.chunk(n), self.neighbours.reach()) => {
-                let members = pool.current_num_threads();
+                let members = self.pool.members();
                 pool.install(|| with_team(members - 1, |lead| self.rk4_step_pooled(lead, members, t, x, h, ws)))
             }
             _ => self.rk4_step_of(t, x, h, ws),
