@@ -13,7 +13,10 @@ One run of this script measures, side by side on the same machine:
   own cost per call), and from it the cost inside fmi2DoStep per UAV-step at every N (the loop's
   time less the floor's per call) with its largest over smallest (the flatness goal), and the
   same from rounds that run every size's kinematic loop once, one after the other (the sizes'
-  own rows are minutes apart, and this machine's speed moves between them);
+  own rows are minutes apart, and this machine's speed moves between them); and the same
+  alternated rounds from the C loop `step_loop.c -r` (a call and a status test per doStep:
+  nothing to subtract, and no interpreter between the calls to evict the FMU's data from the
+  caches), the direct measurement of the time inside fmi2DoStep;
 - the kinematic loop at the largest N with `threads` = 1 and 0 (one per core), and whether both
   end with the same bits;
 - a 900 s kinematic 4-UAV run three ways: the bare doStep loop, one point of examples/sweep.py
@@ -236,10 +239,15 @@ def check_numpy(fmu4: Path):
     return worst
 
 
-def callgrind(fmu: Path, model: str, steps: int) -> float:
-    """Instructions per UAV-step: callgrind's total of `steps` doSteps minus that of 0."""
+def step_loop_c() -> Path:
+    """benchmarks/step_loop.c, compiled."""
     loop_c = BENCH / "step_loop"
     subprocess.run(["cc", "-O2", "-o", str(loop_c), str(ROOT / "benchmarks" / "step_loop.c"), "-ldl"], check=True)
+    return loop_c
+
+
+def c_loop_args(fmu: Path, model: str):
+    """The FMU's library extracted for the C loop: (library, GUID, N, its VR=VALUE setting)."""
     d = BENCH / f"cg-{fmu.stem}"
     d.mkdir(parents=True, exist_ok=True)
     with zipfile.ZipFile(fmu) as z:
@@ -249,11 +257,36 @@ def callgrind(fmu: Path, model: str, steps: int) -> float:
     vr = {v.name: v.valueReference for v in md.modelVariables}
     setting = f"{vr['uav_model']}={choice_codes(fmu)['uav_model'][model]}"
     lib = d / "binaries" / "linux64" / f"{md.coSimulation.modelIdentifier}.so"
+    return lib, md.guid, n, setting
+
+
+def sizes_alternated_c(fmus: dict[int, Path], repeat: int):
+    """The kinematic doStep loop of every size from the C loop (`step_loop.c -r`: a call and a
+    status test per doStep, no importer to subtract), the sizes side by side in one process,
+    alternated round by round (ALTERNATED_SPLIT x `repeat` rounds): per size, the median over
+    the rounds of the time inside fmi2DoStep per UAV-step."""
+    cmd = [str(step_loop_c()), "-r", str(ALTERNATED_SPLIT * repeat), str(STEP)]
+    sizes = []
+    for k, fmu in enumerate(fmus.values()):
+        lib, guid, n, setting = c_loop_args(fmu, "kinematic")
+        steps = max(1, TARGET_UAV_STEPS["kinematic"] // (INTERNAL * n * ALTERNATED_SPLIT))
+        cmd += (["--"] if k else []) + [str(lib), guid, str(steps), setting]
+        sizes.append(n)
+    out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout.split("\n")
+    rounds = [[float(v) for v in line.split()] for line in out if line.strip()]
+    return {n: statistics.median(r[k] for r in rounds) / (INTERNAL * n) for k, n in enumerate(sizes)}
+
+
+def callgrind(fmu: Path, model: str, steps: int) -> float:
+    """Instructions per UAV-step: callgrind's total of `steps` doSteps minus that of 0."""
+    loop_c = step_loop_c()
+    lib, guid, n, setting = c_loop_args(fmu, model)
+    d = lib.parent.parent.parent
     totals = []
     for s in (steps, 0):
         out = d / f"callgrind.{model}.{s}.out"
         subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}", str(loop_c), str(lib),
-                        md.guid, str(s), str(STEP), setting], check=True, capture_output=True,
+                        guid, str(s), str(STEP), setting], check=True, capture_output=True,
                        env={**os.environ, "LC_ALL": "C"})
         totals.append(next(int(line.split()[1]) for line in out.read_text().splitlines()
                            if line.startswith("summary:") or line.startswith("totals:")))
@@ -331,6 +364,11 @@ def main():
     print("kinematic, inside fmi2DoStep per UAV-step, the sizes alternated round by round, at N = "
           + " / ".join(str(n) for n in alternated) + ": " + " / ".join(f"{v:.1f}" for v in alternated.values())
           + f" ns (largest / smallest {max(alternated.values()) / min(alternated.values()):.2f}x)")
+    in_c = sizes_alternated_c(fmus, args.repeat)
+    print("kinematic, inside fmi2DoStep per UAV-step from the C loop (step_loop.c, no importer), the sizes "
+          "alternated round by round, at N = " + " / ".join(str(n) for n in in_c) + ": "
+          + " / ".join(f"{v:.1f}" for v in in_c.values())
+          + f" ns (largest / smallest {max(in_c.values()) / min(in_c.values()):.2f}x)")
     one, all_cores, ratio, same = threads
     print(f"N = {max(args.sizes)}, kinematic: threads = 1 {one:.1f} ns, threads = 0 ({os.cpu_count()} cores) "
           f"{all_cores:.1f} ns per UAV-step (medians): {one / all_cores:.2f}x, median of the rounds' ratios "

@@ -66,3 +66,23 @@ def test_the_c_step_loop_runs_the_fmu_and_refuses_a_wrong_guid(fmu_path, tmp_pat
     wrong = subprocess.run([str(loop), str(lib), "{not-its-guid}", "20", "0.1"], capture_output=True, text=True)
     assert wrong.returncode == 3, wrong.stderr
     assert "fmi2Instantiate failed" in wrong.stderr
+
+
+def test_the_c_step_loop_times_fmus_side_by_side_round_by_round(fmu_path, tmp_path):
+    """`step_loop -r`: one line per round, each FMU's ns per doStep; every doStep of an FMU
+    continues its time (the FMU refuses a communication point it is not at: exit status 3)."""
+    loop = tmp_path / "step_loop"
+    subprocess.run(["cc", "-O2", "-o", str(loop), str(REPO_ROOT / "benchmarks" / "step_loop.c"), "-ldl"], check=True)
+    with zipfile.ZipFile(fmu_path) as z:
+        z.extractall(tmp_path / "fmu")
+    md = read_model_description(str(fmu_path))
+    lib = tmp_path / "fmu" / "binaries" / "linux64" / f"{md.coSimulation.modelIdentifier}.so"
+    kinematic = f"{ {v.name: v.valueReference for v in md.modelVariables}['uav_model'] }=1"
+    run = subprocess.run([str(loop), "-r", "3", "0.1", str(lib), md.guid, "6", kinematic, "--", str(lib), md.guid, "3"],
+                         capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    rounds = [[float(v) for v in line.split()] for line in run.stdout.splitlines()]
+    assert len(rounds) == 3 and all(len(r) == 2 and min(r) > 0 for r in rounds), run.stdout
+    wrong = subprocess.run([str(loop), "-r", "2", "0.1", str(lib), md.guid, "2", "--", str(lib), "{not-its-guid}", "2"],
+                           capture_output=True, text=True)
+    assert wrong.returncode == 3 and "fmi2Instantiate failed" in wrong.stderr, wrong.stderr
