@@ -99,7 +99,9 @@ impl<T: Real> WindTriangle<T> {
         let limit = c(ORBITABLE_FRACTION) * airspeed;
         let saturated = c(norm).gt(limit);
         // a, and the target velocity v = wind + a that goes with it (v_t itself when unsaturated).
-        let k = limit / c(norm); // not read unless saturated (norm > 0)
+        // limit / norm, with the division once per call (norm is every lane's): not read
+        // unless saturated (norm > 0).
+        let k = airspeed * c(ORBITABLE_FRACTION / norm);
         let scaled = (k * c(raw.0), k * c(raw.1));
         let a = (T::select(saturated, scaled.0, c(raw.0)), T::select(saturated, scaled.1, c(raw.1)));
         let v = (
@@ -111,9 +113,11 @@ impl<T: Real> WindTriangle<T> {
         // R^2 = b^2 - |a|^2 + V^2 = V^2 - b'^2 >= V^2 (1 - fraction^2) > 0; factored for accuracy.
         let r = ((airspeed - b_perp) * (airspeed + b_perp)).max(zero).sqrt();
         let s = r - b;
-        let heading_gain = T::select(r.gt(zero), s / r, c(1.0));
+        // s / R and -b' / (R V) with one division (the stage's slowest instruction): 1 / (R V).
         let rv = r * airspeed;
-        let heading_per_airspeed = T::select(saturated | rv.le(zero), zero, -b_perp / rv);
+        let per_rv = c(1.0) / rv;
+        let heading_gain = T::select(r.gt(zero), (s * airspeed) * per_rv, c(1.0));
+        let heading_per_airspeed = T::select(saturated | rv.le(zero), zero, -b_perp * per_rv);
         let air_velocity = (r * cos - b_perp * sin, r * sin + b_perp * cos);
         if !offsets {
             let nan = c(f64::NAN);
@@ -209,7 +213,7 @@ pub fn orbit_commands_in<T: Real>(
 ) -> (Commands<T>, T::Mask) {
     let c = T::splat;
     let lambda = p.lambda();
-    let z = c(p.k_orbit) * (orbit.distance - c(p.rho)) / c(p.rho);
+    let z = (orbit.distance - c(p.rho)) * c(p.k_orbit / p.rho);
     let wind_h = (wind.north, wind.east);
     let v = aircraft.horizontal_airspeed;
     let (tri, course) = match steering {

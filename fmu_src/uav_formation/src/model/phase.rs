@@ -95,7 +95,8 @@ pub fn orbit_position(north: f64, east: f64, target: (f64, f64)) -> OrbitPositio
 pub fn orbit_position_of<T: Real>((dn, de): (T, T)) -> OrbitPosition<T> {
     let distance = (dn * dn + de * de).sqrt();
     let away = distance.gt(T::splat(0.0));
-    let radial = (T::select(away, dn / distance, T::splat(1.0)), T::select(away, de / distance, T::splat(0.0)));
+    let inv = T::splat(1.0) / distance;
+    let radial = (T::select(away, dn * inv, T::splat(1.0)), T::select(away, de * inv, T::splat(0.0)));
     OrbitPosition { phi: vector_math::atan2(de, dn), distance, radial }
 }
 

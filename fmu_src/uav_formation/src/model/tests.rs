@@ -262,5 +262,6 @@ fn a_lost_uav_reports_its_state_at_the_loss() {
     let (out, frozen) = (&f.outputs().uavs[2], &f.state().aircraft[2]);
     assert!(!out.alive);
     assert_eq!((out.aircraft.motion.north, out.aircraft.motion.east), (frozen.north, frozen.east));
-    assert_eq!(out.phase, frozen.east.atan2(frozen.north));
+    // The phase of that state (the target at the origin), by the model's own arctangent.
+    assert_eq!(out.phase, super::vector_math::atan2(frozen.east, frozen.north));
 }

@@ -98,12 +98,10 @@ fn polynomial_5<T: Real>(x: T, c: [T; 6]) -> T {
     (c[3] * x + c[2]) * x2 + ((c[5] * x + c[4]) * x4 + (c[1] * x + c[0]))
 }
 
-/// atan(t) for t >= 0 (Cephes atan.c): t reduced to |z| <= tan(pi/8) by
-/// z = t (t < 0.66), (t - 1)/(t + 1) (up to tan(3 pi/8) = 1 + sqrt 2), -1/t (beyond),
-/// with pi/4 or pi/2 (and the low bits of pi/2) added back.
+/// Cephes atan.c's rational approximation: atan(z) for |z| <= 0.66, plus `fac` (the low bits of
+/// the reduction's offset) and then `base` (its high part: 0, pi/4 or pi/2).
 #[inline(always)]
-fn atan_nonnegative<F: Fetch, T: Real>(t: T) -> T {
-    const MORE_BITS: f64 = 6.123233995736765886130E-17; // pi/2 - FRAC_PI_2
+fn atan_reduced<F: Fetch, T: Real>(z: T, fac: T, base: T) -> T {
     static P: Constants<5> = Constants::new([
         -6.485021904942025371773E1,
         -1.228866684490136173410E2,
@@ -118,6 +116,21 @@ fn atan_nonnegative<F: Fetch, T: Real>(t: T) -> T {
         1.650270098316988542046E2,
         2.485846490142306297962E1,
     ]);
+    let zz = z * z;
+    let re = polynomial_4(zz, F::fetch::<T, _>(&P)) / polynomial_5n(zz, F::fetch::<T, _>(&Q)) * (z * zz) + z;
+    // Cephes adds the correction to the small part first: base + fac would round back to base
+    // (fac is below half an ulp of pi/4 and pi/2) and lose it.
+    (re + fac) + base
+}
+
+/// pi/2 - FRAC_PI_2: the low bits of pi/2.
+const MORE_BITS: f64 = 6.123233995736765886130E-17;
+
+/// atan(t) for t >= 0 (Cephes atan.c): t reduced to |z| <= tan(pi/8) by
+/// z = t (t < 0.66), (t - 1)/(t + 1) (up to tan(3 pi/8) = 1 + sqrt 2), -1/t (beyond),
+/// with pi/4 or pi/2 (and the low bits of pi/2) added back.
+#[inline(always)]
+fn atan_nonnegative<F: Fetch, T: Real>(t: T) -> T {
     static BOUNDS: Constants<7> =
         Constants::new([std::f64::consts::SQRT_2 + 1.0, 0.66, FRAC_PI_4, FRAC_PI_2, MORE_BITS * 0.5, MORE_BITS, 1.0]);
     let [big, small, quarter, half, more_half, more, one] = F::fetch::<T, _>(&BOUNDS);
@@ -130,12 +143,26 @@ fn atan_nonnegative<F: Fetch, T: Real>(t: T) -> T {
     let a = T::select(not_small, a - one, a);
     let b = T::select(not_big, one, zero);
     let b = T::select(not_small, b + t, b);
-    let z = a / b;
-    let zz = z * z;
-    let re = polynomial_4(zz, F::fetch::<T, _>(&P)) / polynomial_5n(zz, F::fetch::<T, _>(&Q)) * (z * zz) + z;
-    // Cephes adds the correction to the small part first: base + fac would round back to base
-    // (fac is below half an ulp of pi/4 and pi/2) and lose it.
-    (re + fac) + base
+    atan_reduced::<F, T>(a / b, fac, base)
+}
+
+/// atan(num / den) for 0 <= num <= den (so num / den <= 1): `atan_nonnegative`'s reduction
+/// taken from num and den in one division, z = num / den below 0.66 and
+/// (num - den) / (num + den) = (t - 1) / (t + 1) from there, instead of dividing twice (a
+/// division is the stage's slowest instruction, and this one more accurate: one rounding
+/// before the approximation instead of three). For the magnitudes the model meets: num + den
+/// overflows only beyond 8.9e307.
+#[inline(always)]
+fn atan_of_ratio<F: Fetch, T: Real>(num: T, den: T) -> T {
+    static BOUNDS: Constants<3> = Constants::new([0.66, FRAC_PI_4, MORE_BITS * 0.5]);
+    let [small, quarter, more_half] = F::fetch::<T, _>(&BOUNDS);
+    let zero = T::splat(0.0);
+    let not_small = num.ge(small * den);
+    let base = T::select(not_small, quarter, zero);
+    let fac = T::select(not_small, more_half, zero);
+    let a = T::select(not_small, num - den, num);
+    let b = T::select(not_small, num + den, den);
+    atan_reduced::<F, T>(a / b, fac, base)
 }
 
 /// atan(x).
@@ -161,7 +188,7 @@ fn atan2_by<F: Fetch, T: Real>(y: T, x: T) -> T {
     let (x1, y1) = (x.abs(), y.abs());
     let swap = y1.gt(x1);
     let (num, den) = (T::select(swap, x1, y1), T::select(swap, y1, x1));
-    let re = atan_nonnegative::<F, T>(num / den); // 0/0 when both are zero: replaced below
+    let re = atan_of_ratio::<F, T>(num, den); // 0/0 when both are zero: replaced below
     let zero = T::splat(0.0);
     let re = T::select(x.eq(zero) & y.eq(zero), zero, re);
     let re = T::select(swap, T::splat(FRAC_PI_2) - re, re);
