@@ -552,6 +552,67 @@ fn one_thread_step_is_the_textbook_step() {
     }
 }
 
+/// A large formation on one thread takes its RK4 step range by range over the pooled step's
+/// windows (`rk4_step_cached`): the same bits as the one-thread step over the whole formation,
+/// kinematic and 6-DOF (gusts, a moving target in wind), a UAV lost just past a range's end,
+/// chain and ring (whose windows wrap round); below `CACHED_FROM` the step is the one-thread one.
+#[test]
+fn the_cached_step_is_the_one_thread_step() {
+    use super::stage::{CACHED_CHUNK, CACHED_FROM};
+    use crate::model::params::Topology;
+    use crate::model::simulation::Simulation;
+    fn check<A: Aircraft>(f: &Formation<A>, label: &str) {
+        let n = f.state.aircraft.len();
+        assert!(f.pool.get().is_none() && !f.status[CACHED_CHUNK].alive, "{label}: one thread, a loss");
+        let noise: Vec<GustNoise> = match f.aircraft.uses_gust_noise() {
+            true => (0..n).map(|i| GustNoise { u: (i as f64).sin(), v: -0.3 * (i % 7) as f64, w: 1.5 }).collect(),
+            false => Vec::new(),
+        };
+        let (t, h) = (f.time, 0.01);
+        let mut ws = Workspace { noise: noise.clone(), ..Workspace::default() };
+        let mut cached = f.state.clone();
+        f.rk4_step(t, &mut cached, h, &mut ws, None);
+        assert_eq!(ws.per_thread.len(), 1, "{label}: the windows' buffers (the cached step ran)");
+        let (mut whole, mut ws) = (f.state.clone(), Workspace { noise, ..Workspace::default() });
+        f.rk4_step_of(t, &mut whole, h, &mut ws);
+        let bytes = |x: &FormationState<A::State>| postcard::to_allocvec(x).expect("a state serializes");
+        assert!(cached != f.state, "{label}: the step moves the state");
+        assert_eq!(bytes(&cached), bytes(&whole), "{label}: at t = {t}");
+    }
+    let env = Environment {
+        wind: Wind { north: 1.0, east: -0.5, down: 0.0 },
+        target_velocity_north: 0.8,
+        target_velocity_east: -0.4,
+        ..Environment::default()
+    };
+    let n = CACHED_FROM + 6;
+    for (model, topology) in [
+        (UavModelKind::Kinematic, Topology::Chain),
+        (UavModelKind::Kinematic, Topology::Ring),
+        (UavModelKind::SixDof, Topology::Ring),
+    ] {
+        let p = FormationParams {
+            uav_model: model,
+            topology,
+            adaptation: AdaptationMode::Always,
+            lost_uav: i32::try_from(CACHED_CHUNK + 1).expect("small"),
+            loss_time: 0.05,
+            gusts: crate::model::params::GustIntensity::Moderate,
+            ..FormationParams::defaults(n)
+        };
+        let mut sim = Simulation::new(p, env, 0.0).expect("builds");
+        sim.advance(0.1, env);
+        let label = format!("{model:?} {topology:?}");
+        match &sim {
+            Simulation::Kinematic(f) => check(f, &label),
+            Simulation::SixDof(f) => check(f, &label),
+        }
+    }
+    let mut below = start(kinematic(CACHED_FROM - 4));
+    below.advance(0.1, Environment::default());
+    assert!(below.workspace.per_thread.is_empty(), "below CACHED_FROM: the one-thread step");
+}
+
 /// `threads` starts one pool of that many threads on the first step and keeps it (the results do
 /// not show whether the threads run: they are the same bits, `threads_give_the_same_bits`); one
 /// thread has no pool; 0 is one per core; the pool the steps run in is the one the stages use.

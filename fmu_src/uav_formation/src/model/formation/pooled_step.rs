@@ -153,6 +153,35 @@ impl<A: Aircraft> Formation<A> {
         std::mem::swap(x, next_state);
     }
 
+    /// One RK4 step of `h` from `x` at `t` on this thread, range by range over the ranges'
+    /// windows (ranges of `CACHED_CHUNK` UAVs, the module's list): a range's four stages while
+    /// its data are in this core's cache, where the one-thread step runs each stage over the
+    /// whole formation. The same bits (`the_cached_step_is_the_one_thread_step`).
+    pub(super) fn rk4_step_cached(
+        &self,
+        t: f64,
+        x: &mut FormationState<A::State>,
+        h: f64,
+        ws: &mut Workspace<A::State, A::Frame>,
+    ) {
+        let n = x.aircraft.len();
+        let (chunk, reach, count) = (super::stage::CACHED_CHUNK, self.neighbours.reach(), n.div_ceil(LANES));
+        let Workspace { next_state, per_thread, noise, .. } = ws;
+        next_state.size_like(x);
+        if per_thread.is_empty() {
+            per_thread.push(Mutex::new(ThreadBuffers::default()));
+        }
+        let buffers = per_thread[0].get_mut().unwrap_or_else(PoisonError::into_inner);
+        for lo in (0..n).step_by(chunk) {
+            let len = chunk.min(n - lo);
+            let out = (&mut next_state.aircraft[lo..lo + len], &mut next_state.copies[lo..lo + len]);
+            let (first, blocks) = (lo / LANES, len.div_ceil(LANES));
+            let step = WindowStep { t, h, x: &*x, first, blocks, count, reach, out };
+            self.window_step(step, buffers, noise);
+        }
+        std::mem::swap(x, next_state);
+    }
+
     /// One range's RK4 step over its window (the module's list).
     fn window_step(
         &self,

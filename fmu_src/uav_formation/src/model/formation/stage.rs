@@ -25,6 +25,12 @@ use rayon::prelude::*;
 /// Smallest range of UAVs worth a task of its own (a few microseconds of work).
 const MIN_CHUNK: usize = 256;
 
+/// On one thread, formations of at least `CACHED_FROM` UAVs (whose stage buffers no longer fit
+/// in a core's cache) take the pooled step's windows range by range, ranges of `CACHED_CHUNK`
+/// UAVs: each range's four stages run on data in cache (`Formation::rk4_step_cached`).
+pub(super) const CACHED_FROM: usize = 4096;
+pub(super) const CACHED_CHUNK: usize = 2048;
+
 /// One range of UAVs of a stage's first half: their states, and where their kinematics, frames
 /// and orbit positions go.
 pub(super) struct Positions<'a, S, F> {
@@ -227,8 +233,9 @@ impl<A: Aircraft> Formation<A> {
 
 impl<A: Aircraft> Formation<A> {
     /// One RK4 step of `h` from `x` at `t`, in place: on one thread in one call
-    /// (`one_thread_step.rs`); on the formation's pool, each range in one call over a window
-    /// around it (`pooled_step.rs`). Both perform the operations of
+    /// (`one_thread_step.rs`), or for a large formation range by range over the ranges' windows;
+    /// on the formation's pool, each range in one call over a window around it
+    /// (`pooled_step.rs`). Both perform the operations of
     /// `integrator::rk4_step_in_place` over `derivative_into`, in their order, so the result is
     /// the same bits (`one_thread_step_is_the_textbook_step`, `threads_give_the_same_bits`).
     /// `lead`: the pool's team of the advance (`team.rs`); without one, a step on the pool that
@@ -247,6 +254,9 @@ impl<A: Aircraft> Formation<A> {
             (Some(pool), None) if windows_pay(n, self.chunk(n), self.neighbours.reach()) => {
                 let members = self.pool.members();
                 pool.install(|| with_team(members - 1, |lead| self.rk4_step_pooled(lead, members, t, x, h, ws)))
+            }
+            (None, _) if n >= CACHED_FROM && windows_pay(n, CACHED_CHUNK, self.neighbours.reach()) => {
+                self.rk4_step_cached(t, x, h, ws)
             }
             _ => self.rk4_step_of(t, x, h, ws),
         }
