@@ -3,8 +3,9 @@
 //! the inputs, fmi2DoStep, get every output) or of Model Exchange evaluations (set time and
 //! states, get derivatives, event indicators and outputs, complete the integrator step) calls
 //! the allocator not once, with either aircraft model (and the 6-DOF's gusts), every output
-//! type read (FMI 2.0's int Booleans converted without a buffer); neither does the formation's
-//! `advance` on a thread pool, but for rayon's own now and then.
+//! type read (FMI 2.0's int Booleans converted without a buffer), through FMI 2.0 and FMI 3.0;
+//! neither does the formation's `advance` of a large formation on one thread (range by range
+//! over windows) nor on a thread pool, but for rayon's own now and then.
 //!
 //! The count is of every allocation in this test process (a counting global allocator), on any
 //! thread: this binary has no test harness (`harness = false`: libtest's threads would allocate
@@ -25,6 +26,8 @@ use uav_formation::model::simulation::Simulation;
 
 fmi_export::export_fmi!(uav_formation::UavFormation);
 use __fmi2_exports::*;
+use __fmi3_exports::*;
+use fmi_sys::fmi3 as f3;
 
 /// The system allocator, counting allocations and reallocations.
 struct Counting;
@@ -200,6 +203,74 @@ fn exchange_steps(f: &Instance, t0: f64, steps: u32, vectors: (&mut [f64], &mut 
     }
 }
 
+/// FMI 3.0 co-simulation: an initialized instance with the Int32 parameters `integers`, then
+/// `steps` steps of 0.1 s from `t0` after `warm_up` steps, as `co_simulation_steps` (the target's
+/// position and every `failed` flag set, fmi3DoStep, every Float64, Int32 and Boolean output
+/// read): the allocations of the counted steps.
+fn fmi3_co_simulation_allocations(integers: &[(&str, i32)], warm_up: u32, steps: u32) -> usize {
+    let token = CString::new(fmi_export::fmi3::instantiation_token::<UavFormation>(UAVS)).expect("a token");
+    let name = CString::new("allocations3").expect("a name");
+    let c = unsafe {
+        fmi3InstantiateCoSimulation(
+            name.as_ptr(),
+            token.as_ptr(),
+            null(),
+            false,
+            false,
+            false,
+            false,
+            null(),
+            0,
+            null_mut(),
+            None,
+            None,
+        )
+    };
+    assert!(!c.is_null(), "fmi3 instantiate");
+    let table = Table::<UavFormation>::of(UAVS);
+    let of = |causality: Causality, var_type: VarType| -> Vec<u32> {
+        let rows = table.iter().filter(|v| v.spec.causality == causality && v.spec.access.var_type() == var_type);
+        rows.map(|v| v.vr).collect()
+    };
+    let vr = |name: &str| table.find(name).unwrap_or_else(|| panic!("no variable {name}")).vr;
+    let (reals, ints, bools) = (
+        of(Causality::Output, VarType::Real),
+        of(Causality::Output, VarType::Integer),
+        of(Causality::Output, VarType::Boolean),
+    );
+    let failed = of(Causality::Input, VarType::Boolean);
+    let (target, healthy) = ([vr("target_north"), vr("target_east")], vec![false; failed.len()]);
+    let (mut r, mut i, mut b) = (vec![0.0; reals.len()], vec![0; ints.len()], vec![false; bools.len()]);
+    const OK3: f3::fmi3Status = f3::fmi3Status_fmi3OK;
+    unsafe {
+        assert_eq!(fmi3EnterInitializationMode(c, false, 0.0, 0.0, false, 0.0), OK3);
+        for &(name, x) in integers {
+            assert_eq!(fmi3SetInt32(c, &vr(name), 1, &x, 1), OK3, "{name} = {x}");
+        }
+        assert_eq!(fmi3ExitInitializationMode(c), OK3);
+    }
+    let mut run = |from: u32, count: u32| {
+        for k in from..from + count {
+            let t = 0.1 * f64::from(k);
+            let position = [10.0 * (0.01 * t).sin(), -5.0];
+            let (mut event, mut terminate, mut early, mut last) = (false, false, false, 0.0);
+            unsafe {
+                assert_eq!(fmi3SetFloat64(c, target.as_ptr(), 2, position.as_ptr(), 2), OK3);
+                assert_eq!(fmi3SetBoolean(c, failed.as_ptr(), failed.len(), healthy.as_ptr(), healthy.len()), OK3);
+                let status = fmi3DoStep(c, t, 0.1, true, &mut event, &mut terminate, &mut early, &mut last);
+                assert_eq!(status, OK3, "fmi3 step at {t}");
+                assert_eq!(fmi3GetFloat64(c, reals.as_ptr(), reals.len(), r.as_mut_ptr(), r.len()), OK3);
+                assert_eq!(fmi3GetInt32(c, ints.as_ptr(), ints.len(), i.as_mut_ptr(), i.len()), OK3);
+                assert_eq!(fmi3GetBoolean(c, bools.as_ptr(), bools.len(), b.as_mut_ptr(), b.len()), OK3);
+            }
+        }
+    };
+    run(0, warm_up);
+    let count = allocations_of(|| run(warm_up, steps));
+    unsafe { fmi3FreeInstance(c) };
+    count
+}
+
 fn main() {
     let cases = [
         ("kinematic", &[("uav_model", KINEMATIC)][..]),
@@ -212,6 +283,11 @@ fn main() {
         co_simulation_steps(&f, 0.0, 3, &mut out); // sizes the buffers
         let count = allocations_of(|| co_simulation_steps(&f, 0.3, 50, &mut out));
         assert_eq!(count, 0, "{name}: 50 co-simulation steps allocated {count} times");
+    }
+
+    for (name, integers) in cases {
+        let count = fmi3_co_simulation_allocations(integers, 3, 50);
+        assert_eq!(count, 0, "FMI 3.0, {name}: 50 co-simulation steps allocated {count} times");
     }
 
     let f = Instance::new(fmi2Type_fmi2ModelExchange, &[("uav_model", KINEMATIC)]);
@@ -228,9 +304,20 @@ fn main() {
     let count = allocations_of(|| exchange_steps(&f, 0.03, 200, (&mut x, &mut dx, &mut z), &mut out));
     assert_eq!(count, 0, "200 Model Exchange steps allocated {count} times");
 
+    // One thread at a size whose step runs range by range over windows (the cached step).
+    let params = FormationParams { uav_model: UavModelKind::Kinematic, ..FormationParams::defaults(4100) };
+    let env = Environment::default();
+    let mut sim = Simulation::new(params, env, 0.0).unwrap_or_else(|e| panic!("4100 UAVs: {e}"));
+    sim.advance(0.3, env);
+    let count = allocations_of(|| {
+        for k in 1..=20 {
+            assert!(sim.advance(0.3 + 0.1 * f64::from(k), env).is_empty(), "no event");
+        }
+    });
+    assert_eq!(count, 0, "20 advances of 4100 UAVs on one thread allocated {count} times");
+
     // The pooled step at a size where it takes windows (ranges of 256 UAVs on two threads).
     let params = FormationParams { threads: 2, uav_model: UavModelKind::Kinematic, ..FormationParams::defaults(1024) };
-    let env = Environment::default();
     let mut sim = Simulation::new(params, env, 0.0).unwrap_or_else(|e| panic!("1024 UAVs on two threads: {e}"));
     sim.advance(0.3, env);
     let steps = 130u32;
@@ -246,6 +333,7 @@ fn main() {
     // of one per 63 advances failed).
     assert!((count as u32) < steps, "{steps} pooled advances allocated {count} times: one per advance or more");
     println!(
-        "allocations: none in co-simulation steps (3 cases), none in Model Exchange steps, {count} in {steps} pooled advances"
+        "allocations: none in co-simulation steps (3 cases, FMI 2.0 and 3.0), none in Model Exchange steps, none in \
+         one-thread advances of 4100 UAVs, {count} in {steps} pooled advances"
     );
 }
