@@ -94,6 +94,9 @@ pub fn orbit_position(north: f64, east: f64, target: (f64, f64)) -> OrbitPositio
 #[inline(always)]
 pub fn orbit_position_of<T: Real>((dn, de): (T, T)) -> OrbitPosition<T> {
     let distance = (dn * dn + de * de).sqrt();
+    // One reciprocal for both components (a division is the stage's slowest instruction). It is
+    // finite: a distance above 0 is at least sqrt(5e-324) = 2.2e-162 (the squares underflow to
+    // 0 below that, and the distance with them), whose reciprocal is far from overflowing.
     let away = distance.gt(T::splat(0.0));
     let inv = T::splat(1.0) / distance;
     let radial = (T::select(away, dn * inv, T::splat(1.0)), T::select(away, de * inv, T::splat(0.0)));
@@ -193,6 +196,29 @@ pub fn adaptation_rate<T: Real>(p: &FormationParams, error: T) -> T {
 mod tests {
     use super::*;
     use std::f64::consts::{PI, TAU};
+
+    /// The radial vector (by one reciprocal of the distance) is a unit vector along the offset
+    /// from 1e-150 m to 1e150 m in every quadrant; finite where the squares are subnormal
+    /// (1e-160 m: the distance has lost bits there, not the reciprocal); the default (1, 0) at
+    /// the target and where the squares underflow to 0; never an infinity or NaN.
+    #[test]
+    fn the_radial_vector_is_a_finite_unit_vector() {
+        let (rn, re) = orbit_position_of((-1e-160, 3e-161)).radial;
+        assert!(rn.is_finite() && re.is_finite() && rn < 0.0 && re > 0.0, "({rn}, {re}) at 1e-160 m");
+        for scale in [1e-150, 1e-10, 1.0, 1e4, 1e150] {
+            for angle in (0..16).map(|k| f64::from(k) * TAU / 16.0 + 0.1) {
+                let (dn, de) = (scale * angle.cos(), scale * angle.sin());
+                let p = orbit_position_of((dn, de));
+                let (rn, re) = p.radial;
+                assert!((rn.hypot(re) - 1.0).abs() <= 4.0 * f64::EPSILON, "|radial| at {scale} m, {angle} rad");
+                assert!((rn - dn / p.distance).abs() <= 2.0 * f64::EPSILON, "along the offset at {scale} m");
+                assert!((re - de / p.distance).abs() <= 2.0 * f64::EPSILON, "along the offset at {scale} m");
+            }
+        }
+        for offset in [(0.0, 0.0), (1e-170, 0.0), (0.0, -5e-324)] {
+            assert_eq!(orbit_position_of(offset).radial, (1.0, 0.0), "{offset:?}");
+        }
+    }
 
     #[test]
     fn shift_is_wrapped_and_directional() {
