@@ -339,6 +339,23 @@ mod tests {
         }
     }
 
+    /// Where the reduction adds pi/4 or pi/2 to a zero approximation (t = 1, y = x, t beyond any
+    /// bound) the result is the double nearest the exact value: the low bits of pi/2 that
+    /// Cephes carries (`MORE_BITS`, and half of them for pi/4) are below half an ulp of it, so
+    /// they round away exactly when they are the right ones (twice them would round up).
+    #[test]
+    fn the_arctangents_of_the_reductions_offsets_are_correctly_rounded() {
+        assert_eq!((atan(1.0), atan(-1.0)), (FRAC_PI_4, -FRAC_PI_4));
+        assert_eq!((atan(1e300), atan(-1e300), atan(f64::INFINITY)), (FRAC_PI_2, -FRAC_PI_2, FRAC_PI_2));
+        for y in [1e-3, 1.0, 7.5, 1e4] {
+            assert_eq!(atan2(y, y), FRAC_PI_4, "atan2({y}, {y})");
+            assert_eq!(atan2(-y, -y), (-y).atan2(-y), "atan2(-{y}, -{y}): -3 pi / 4");
+            assert_eq!(atan2(y, 0.0), FRAC_PI_2, "atan2({y}, 0)");
+        }
+        let lanes = F64x4([1.0, -1.0, 1e300, 2.0]);
+        assert_eq!(atan(lanes).0, [FRAC_PI_4, -FRAC_PI_4, FRAC_PI_2, atan(2.0)], "the lanes are the scalars");
+    }
+
     /// atan within 2 ulps of libm from 1e-8 to 1e8 in magnitude, both signs; atan(0) = 0.
     #[test]
     fn atan_is_within_two_ulps_of_libm() {
