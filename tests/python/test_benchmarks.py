@@ -53,15 +53,22 @@ def test_the_floor_fmu_steps_and_refuses_everything_else():
     s.freeInstance()
 
 
-def test_the_c_step_loop_runs_the_fmu_and_refuses_a_wrong_guid(fmu_path, tmp_path):
+def c_step_loop(fmu_path, tmp_path):
+    """benchmarks/step_loop.c compiled, the FMU's library extracted: (loop, library, model
+    description, the VR=VALUE setting of the kinematic aircraft)."""
     loop = tmp_path / "step_loop"
     subprocess.run(["cc", "-O2", "-o", str(loop), str(REPO_ROOT / "benchmarks" / "step_loop.c"), "-ldl"], check=True)
     with zipfile.ZipFile(fmu_path) as z:
         z.extractall(tmp_path / "fmu")
     md = read_model_description(str(fmu_path))
     lib = tmp_path / "fmu" / "binaries" / "linux64" / f"{md.coSimulation.modelIdentifier}.so"
-    vr = {v.name: v.valueReference for v in md.modelVariables}
-    ok = subprocess.run([str(loop), str(lib), md.guid, "20", "0.1", f"{vr['uav_model']}=1"], capture_output=True)
+    kinematic = f"{ {v.name: v.valueReference for v in md.modelVariables}['uav_model'] }=1"
+    return loop, lib, md, kinematic
+
+
+def test_the_c_step_loop_runs_the_fmu_and_refuses_a_wrong_guid(fmu_path, tmp_path):
+    loop, lib, md, kinematic = c_step_loop(fmu_path, tmp_path)
+    ok = subprocess.run([str(loop), str(lib), md.guid, "20", "0.1", kinematic], capture_output=True)
     assert ok.returncode == 0, ok.stderr
     wrong = subprocess.run([str(loop), str(lib), "{not-its-guid}", "20", "0.1"], capture_output=True, text=True)
     assert wrong.returncode == 3, wrong.stderr
@@ -71,13 +78,7 @@ def test_the_c_step_loop_runs_the_fmu_and_refuses_a_wrong_guid(fmu_path, tmp_pat
 def test_the_c_step_loop_times_fmus_side_by_side_round_by_round(fmu_path, tmp_path):
     """`step_loop -r`: one line per round, each FMU's ns per doStep; every doStep of an FMU
     continues its time (the FMU refuses a communication point it is not at: exit status 3)."""
-    loop = tmp_path / "step_loop"
-    subprocess.run(["cc", "-O2", "-o", str(loop), str(REPO_ROOT / "benchmarks" / "step_loop.c"), "-ldl"], check=True)
-    with zipfile.ZipFile(fmu_path) as z:
-        z.extractall(tmp_path / "fmu")
-    md = read_model_description(str(fmu_path))
-    lib = tmp_path / "fmu" / "binaries" / "linux64" / f"{md.coSimulation.modelIdentifier}.so"
-    kinematic = f"{ {v.name: v.valueReference for v in md.modelVariables}['uav_model'] }=1"
+    loop, lib, md, kinematic = c_step_loop(fmu_path, tmp_path)
     run = subprocess.run([str(loop), "-r", "3", "0.1", str(lib), md.guid, "6", kinematic, "--", str(lib), md.guid, "3"],
                          capture_output=True, text=True)
     assert run.returncode == 0, run.stderr

@@ -28,6 +28,25 @@ fn kinematic(n: usize) -> FormationParams {
     }
 }
 
+/// Wind and a moving target, so that the wind triangle and the stages' times matter (the target
+/// is extrapolated to each).
+fn windy_moving_target() -> Environment {
+    Environment {
+        wind: Wind { north: 1.0, east: -0.5, down: 0.0 },
+        target_velocity_north: 0.8,
+        target_velocity_east: -0.4,
+        ..Environment::default()
+    }
+}
+
+/// Gust noise for `n` UAVs, different for each, where the aircraft takes any (none otherwise).
+fn some_noise<A: Aircraft>(f: &Formation<A>, n: usize) -> Vec<GustNoise> {
+    match f.aircraft.uses_gust_noise() {
+        true => (0..n).map(|i| GustNoise { u: (i as f64).sin(), v: -0.3 * (i % 7) as f64, w: 1.5 }).collect(),
+        false => Vec::new(),
+    }
+}
+
 fn start(p: FormationParams) -> Formation<KinematicAircraft> {
     Formation::new(p, KinematicAircraft::default(), Environment::default(), 0.0)
 }
@@ -416,13 +435,7 @@ fn threads_give_the_same_bits() {
             gusts: crate::model::params::GustIntensity::Moderate,
             ..FormationParams::defaults(n)
         };
-        // A moving target, so that the stages' times matter (the target is extrapolated to each).
-        let env = Environment {
-            wind: Wind { north: 1.0, east: -0.5, down: 0.0 },
-            target_velocity_north: 0.8,
-            target_velocity_east: -0.4,
-            ..Environment::default()
-        };
+        let env = windy_moving_target();
         let mut sim = crate::model::simulation::Simulation::new(p, env, 0.0).expect("builds");
         let mut t = 0.0;
         while t < t_end {
@@ -458,12 +471,7 @@ fn threads_give_the_same_bits() {
 fn pooled_windows_reach_as_far_as_the_links() {
     use crate::model::params::Topology;
     use crate::model::topology::neighbours;
-    let env = Environment {
-        wind: Wind { north: 1.0, east: -0.5, down: 0.0 },
-        target_velocity_north: 0.8,
-        target_velocity_east: -0.4,
-        ..Environment::default()
-    };
+    let env = windy_moving_target();
     let n = 1030;
     // (label, which UAVs are linked, the links' reach)
     type Case = (&'static str, fn(usize) -> bool, usize);
@@ -506,10 +514,7 @@ fn one_thread_step_is_the_textbook_step() {
         assert!(f.pool.get().is_none(), "{label}: one thread");
         assert!(f.status.iter().any(|s| !s.alive), "{label}: a UAV is lost");
         let n = f.state.aircraft.len();
-        let noise: Vec<GustNoise> = match f.aircraft.uses_gust_noise() {
-            true => (0..n).map(|i| GustNoise { u: (i as f64).sin(), v: -0.3 * i as f64, w: 1.5 }).collect(),
-            false => Vec::new(),
-        };
+        let noise = some_noise(f, n);
         let (t, h) = (f.time, 0.01);
         let mut ws = Workspace { noise: noise.clone(), ..Workspace::default() };
         let mut fused = f.state.clone();
@@ -526,12 +531,7 @@ fn one_thread_step_is_the_textbook_step() {
         f.rk4_step_in(t, &mut baseline, h, &mut ws);
         assert_eq!(bytes(&baseline), bytes(&textbook), "{label}: the baseline version at t = {t}");
     }
-    let env = Environment {
-        wind: Wind { north: 1.0, east: -0.5, down: 0.0 },
-        target_velocity_north: 0.8,
-        target_velocity_east: -0.4,
-        ..Environment::default()
-    };
+    let env = windy_moving_target();
     for model in [UavModelKind::Kinematic, UavModelKind::SixDof] {
         let p = FormationParams {
             uav_model: model,
@@ -564,10 +564,7 @@ fn the_cached_step_is_the_one_thread_step() {
     fn check<A: Aircraft>(f: &Formation<A>, label: &str) {
         let n = f.state.aircraft.len();
         assert!(f.pool.get().is_none() && !f.status[CACHED_CHUNK].alive, "{label}: one thread, a loss");
-        let noise: Vec<GustNoise> = match f.aircraft.uses_gust_noise() {
-            true => (0..n).map(|i| GustNoise { u: (i as f64).sin(), v: -0.3 * (i % 7) as f64, w: 1.5 }).collect(),
-            false => Vec::new(),
-        };
+        let noise = some_noise(f, n);
         let (t, h) = (f.time, 0.01);
         let mut ws = Workspace { noise: noise.clone(), ..Workspace::default() };
         let mut cached = f.state.clone();
@@ -579,12 +576,7 @@ fn the_cached_step_is_the_one_thread_step() {
         assert!(cached != f.state, "{label}: the step moves the state");
         assert_eq!(bytes(&cached), bytes(&whole), "{label}: at t = {t}");
     }
-    let env = Environment {
-        wind: Wind { north: 1.0, east: -0.5, down: 0.0 },
-        target_velocity_north: 0.8,
-        target_velocity_east: -0.4,
-        ..Environment::default()
-    };
+    let env = windy_moving_target();
     let n = CACHED_FROM + 6;
     for (model, topology) in [
         (UavModelKind::Kinematic, Topology::Chain),
