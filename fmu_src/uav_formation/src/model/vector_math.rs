@@ -149,9 +149,9 @@ fn atan_nonnegative<F: Fetch, T: Real>(t: T) -> T {
 /// atan(num / den) for 0 <= num <= den (so num / den <= 1): `atan_nonnegative`'s reduction
 /// taken from num and den in one division, z = num / den below 0.66 and
 /// (num - den) / (num + den) = (t - 1) / (t + 1) from there, instead of dividing twice (a
-/// division is the stage's slowest instruction, and this one more accurate: one rounding
-/// before the approximation instead of three). For the magnitudes the model meets: num + den
-/// overflows only beyond 8.9e307.
+/// division is the stage's slowest instruction). Two roundings before the approximation
+/// instead of three: num - den is exact there (Sterbenz: den / 2 <= num <= den), as t - 1 was.
+/// For the magnitudes the model meets: num + den overflows only beyond 8.9e307.
 #[inline(always)]
 fn atan_of_ratio<F: Fetch, T: Real>(num: T, den: T) -> T {
     static BOUNDS: Constants<3> = Constants::new([0.66, FRAC_PI_4, MORE_BITS * 0.5]);
