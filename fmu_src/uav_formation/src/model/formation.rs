@@ -23,6 +23,7 @@ mod isa;
 mod one_thread_step;
 mod pool;
 mod pooled_step;
+mod small_step;
 mod stage;
 mod team;
 mod workspace;

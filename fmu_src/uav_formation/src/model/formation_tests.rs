@@ -552,6 +552,57 @@ fn one_thread_step_is_the_textbook_step() {
     }
 }
 
+/// A kinematic formation of at most four UAVs takes its one-thread RK4 step in lanes
+/// (`small_step.rs`): the same bits as the general step (`rk4_step_of`) for one to four UAVs
+/// (fewer than four: a short block), chain and ring, adaptation on and off, every UAV linked to
+/// the next and the previous lane or (UAV 2 lost at 0.05 s and its neighbours re-linked around
+/// it) to other lanes, in wind around a moving target; through `rk4_step`, in the version it
+/// runs (AVX2 where the CPU has it), and in the build's baseline. All four instances of the
+/// step are met. Five UAVs, and Model Exchange's error branches, take the general step.
+#[test]
+fn the_small_step_is_the_general_step() {
+    use crate::model::params::Topology;
+    let env = windy_moving_target();
+    let bytes = |x: &FormationState<KinematicState>| postcard::to_allocvec(x).expect("a state serializes");
+    let mut instances = std::collections::BTreeSet::new();
+    for n in 1..=LANES {
+        for topology in [Topology::Chain, Topology::Ring] {
+            for adaptation in [AdaptationMode::Off, AdaptationMode::Always] {
+                for lost_uav in [0, 2] {
+                    let p = FormationParams { topology, adaptation, lost_uav, loss_time: 0.05, ..kinematic(n) };
+                    let mut f = Formation::new(p, KinematicAircraft::default(), env, 0.0);
+                    f.advance(0.2, env);
+                    let label = format!("{n} UAVs, {topology:?}, {adaptation:?}, UAV {lost_uav} lost");
+                    assert_eq!(f.status.iter().all(|s| s.alive), lost_uav == 0 || n < 2, "{label}");
+                    let nb = f.neighbours.block(0);
+                    instances.insert((f.adaptation_on(), nb.succ_is_next && nb.pred_is_previous));
+                    let (t, h) = (f.time, 0.01);
+                    let mut general = f.state.clone();
+                    f.rk4_step_of(t, &mut general, h, &mut Workspace::default());
+                    let mut small = f.state.clone();
+                    f.rk4_step(t, &mut small, h, &mut Workspace::default(), None);
+                    assert!(small != f.state, "{label}: the step moves the state");
+                    assert_eq!(bytes(&small), bytes(&general), "{label}");
+                    let mut baseline = f.state.clone();
+                    f.rk4_step_small_in(t, &mut baseline, h);
+                    assert_eq!(bytes(&baseline), bytes(&general), "{label}: the baseline version");
+                }
+            }
+        }
+    }
+    let all: std::collections::BTreeSet<_> = [(false, false), (false, true), (true, false), (true, true)].into();
+    assert_eq!(instances, all, "adaptation on and off, with shifted and chosen neighbours");
+    // Not taken (and nothing done): five UAVs; four under Model Exchange's branches.
+    let mut f = start(kinematic(5));
+    let x = f.state.clone();
+    let mut y = x.clone();
+    assert!(!f.rk4_step_small(0.0, &mut y, 0.01) && y == x, "five UAVs");
+    f = start(kinematic(4));
+    f.exchange_accept();
+    let mut y = f.state.clone();
+    assert!(!f.rk4_step_small(0.0, &mut y, 0.01) && y == f.state, "Model Exchange's branches");
+}
+
 /// A large formation on one thread takes its RK4 step range by range over the pooled step's
 /// windows (`rk4_step_cached`): the same bits as the one-thread step over the whole formation,
 /// kinematic and 6-DOF (gusts, a moving target in wind), a UAV lost just past a range's end,

@@ -9,9 +9,10 @@
 
 use super::{Aircraft, AircraftReport, Commands, GustNoise, Kinematics, Wind};
 use crate::model::angles::wrap;
+use crate::model::formation::{Formation, FormationState};
 use crate::model::guidance::{Flight, Steering};
 use crate::model::integrator::StateVector;
-use crate::model::lanes::{F64x4, LANES, Real};
+use crate::model::lanes::{F64x4, LANES, M64x4, Real};
 use crate::model::params::InitialCondition;
 use crate::model::vector_math;
 use crate::{each_lane, gather};
@@ -146,6 +147,35 @@ impl KinematicAircraft {
         }
     }
 
+    /// `stage_block` of a block whose states are in lanes (`formation/small_step.rs`): the
+    /// position relative to `target` and what the guidance reads, the same values lane by lane.
+    #[inline(always)]
+    pub(crate) fn stage_lanes(x: &KinematicState<F64x4>, target: (f64, f64)) -> ((F64x4, F64x4), Flight<F64x4>) {
+        let relative = (x.north - F64x4::splat(target.0), x.east - F64x4::splat(target.1));
+        (relative, Flight { horizontal_airspeed: x.airspeed.abs(), course: F64x4::splat(f64::NAN) })
+    }
+
+    /// `derivatives_block` of a block whose states are in lanes: `rate`, and in the lanes not
+    /// `alive` x - x (x + (-1) x, `derivatives_block`'s frozen rate).
+    #[inline(always)]
+    pub(crate) fn rates_lanes(
+        &self,
+        x: &KinematicState<F64x4>,
+        cmd: &Commands<F64x4>,
+        wind: &Wind,
+        alive: M64x4,
+    ) -> KinematicState<F64x4> {
+        let r = self.rate(x, cmd, wind);
+        let frozen = |r: F64x4, x: F64x4| F64x4::select(alive, r, x + F64x4::splat(-1.0) * x);
+        KinematicState {
+            north: frozen(r.north, x.north),
+            east: frozen(r.east, x.east),
+            altitude: frozen(r.altitude, x.altitude),
+            airspeed: frozen(r.airspeed, x.airspeed),
+            chi: frozen(r.chi, x.chi),
+        }
+    }
+
     /// Heading rate for the heading error `error`: first-order tracking of the commanded
     /// air-relative heading plus its rate feed-forward (along the orbit, and from this model's
     /// own airspeed rate), bank-angle limited.
@@ -230,6 +260,10 @@ impl Aircraft for KinematicAircraft {
         for (k, (x, out)) in xs.iter().zip(out).enumerate() {
             *out = if alive[k] { lane(k) } else { x.add_scaled(-1.0, x) };
         }
+    }
+
+    fn rk4_step_in_lanes(f: &Formation<Self>, t: f64, x: &mut FormationState<KinematicState>, h: f64) -> bool {
+        f.rk4_step_small(t, x, h)
     }
 
     fn kinematics(&self, x: &KinematicState, wind: &Wind) -> Kinematics {

@@ -4,6 +4,7 @@
 pub mod kinematic;
 pub mod six_dof;
 
+use super::formation::{Formation, FormationState};
 use super::guidance::{Flight, Steering};
 use super::integrator::StateVector;
 use super::lanes::{F64x4, LANES};
@@ -176,6 +177,16 @@ pub trait Aircraft: Clone + Debug + Serialize + DeserializeOwned + PartialEq + S
                 x.add_scaled(-1.0, x)
             };
         }
+    }
+
+    /// One RK4 step of `h` from `x` at `t` of the formation `f` of these aircraft on one thread
+    /// with every stage in lanes, where the model's state and rates have a form in lanes and the
+    /// formation is one block (the kinematic model, up to four UAVs: `formation/small_step.rs`);
+    /// `false` when not taken (the default, and the 6-DOF's, whose lanes are one aircraft's
+    /// quantities), and the formation takes its general step. The same bits either way.
+    fn rk4_step_in_lanes(f: &Formation<Self>, t: f64, x: &mut FormationState<Self::State>, h: f64) -> bool {
+        let _ = (f, t, x, h);
+        false
     }
 
     /// What the guidance and phase layers read from the state.

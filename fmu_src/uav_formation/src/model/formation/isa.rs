@@ -14,6 +14,7 @@
 use super::stage::{Positions, Range};
 use super::workspace::Workspace;
 use super::{Formation, FormationState, OutputsRange};
+use crate::model::aircraft::kinematic::{KinematicAircraft, KinematicState};
 use crate::model::aircraft::{Aircraft, GustNoise};
 use crate::model::phase::OrbitBlocks;
 
@@ -65,6 +66,25 @@ impl<A: Aircraft> Formation<A> {
         }
         self.rk4_step_in(t, x, h, ws)
     }
+}
+
+impl Formation<KinematicAircraft> {
+    /// `rk4_step_small_in` (a small kinematic formation's RK4 step in lanes) in the widest
+    /// version this CPU runs.
+    pub(super) fn rk4_step_small_of(&self, t: f64, x: &mut FormationState<KinematicState>, h: f64) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: `rk4_step_small_avx2` needs AVX2, which the CPU has (checked just above).
+            return unsafe { rk4_step_small_avx2(self, t, x, h) };
+        }
+        self.rk4_step_small_in(t, x, h)
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn rk4_step_small_avx2(f: &Formation<KinematicAircraft>, t: f64, x: &mut FormationState<KinematicState>, h: f64) {
+    f.rk4_step_small_in(t, x, h)
 }
 
 #[cfg(target_arch = "x86_64")]

@@ -134,7 +134,7 @@ impl<A: Aircraft> Formation<A> {
         let n = x.aircraft.len();
         let (chunk, reach) = (self.chunk(n), self.neighbours.reach());
         if !windows_pay(n, chunk, reach) {
-            return self.rk4_step_of(t, x, h, ws);
+            return self.rk4_step_one_thread(t, x, h, ws);
         }
         let Workspace { next_state, per_thread, noise, .. } = ws;
         next_state.size_like(x);

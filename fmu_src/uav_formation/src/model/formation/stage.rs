@@ -258,7 +258,22 @@ impl<A: Aircraft> Formation<A> {
             (None, _) if n >= CACHED_FROM && windows_pay(n, CACHED_CHUNK, self.neighbours.reach()) => {
                 self.rk4_step_cached(t, x, h, ws)
             }
-            _ => self.rk4_step_of(t, x, h, ws),
+            _ => self.rk4_step_one_thread(t, x, h, ws),
+        }
+    }
+
+    /// One RK4 step on one thread: in lanes where the aircraft takes it (a small kinematic
+    /// formation: `Aircraft::rk4_step_in_lanes`, `small_step.rs`), otherwise the general step
+    /// (`one_thread_step.rs`). The same bits either way.
+    pub(super) fn rk4_step_one_thread(
+        &self,
+        t: f64,
+        x: &mut FormationState<A::State>,
+        h: f64,
+        ws: &mut Workspace<A::State, A::Frame>,
+    ) {
+        if !A::rk4_step_in_lanes(self, t, x, h) {
+            self.rk4_step_of(t, x, h, ws)
         }
     }
 }
