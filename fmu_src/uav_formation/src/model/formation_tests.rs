@@ -579,9 +579,11 @@ fn the_small_step_is_the_general_step() {
                     let (t, h) = (f.time, 0.01);
                     let mut general = f.state.clone();
                     f.rk4_step_of(t, &mut general, h, &mut Workspace::default());
-                    let mut small = f.state.clone();
-                    f.rk4_step(t, &mut small, h, &mut Workspace::default(), None);
+                    let (mut small, mut ws) = (f.state.clone(), Workspace::default());
+                    f.rk4_step(t, &mut small, h, &mut ws, None);
                     assert!(small != f.state, "{label}: the step moves the state");
+                    // The general step sizes the workspace's rates; the small one needs none.
+                    assert!(ws.rk4.rates.iter().all(|k| k.aircraft.is_empty()), "{label}: the small step ran");
                     assert_eq!(bytes(&small), bytes(&general), "{label}");
                     let mut baseline = f.state.clone();
                     f.rk4_step_small_in(t, &mut baseline, h);
@@ -597,6 +599,9 @@ fn the_small_step_is_the_general_step() {
     let x = f.state.clone();
     let mut y = x.clone();
     assert!(!f.rk4_step_small(0.0, &mut y, 0.01) && y == x, "five UAVs");
+    let mut ws = Workspace::default();
+    f.rk4_step(0.0, &mut y, 0.01, &mut ws, None);
+    assert!(ws.rk4.rates.iter().all(|k| k.aircraft.len() == 5), "five UAVs: the general step ran");
     f = start(kinematic(4));
     f.exchange_accept();
     let mut y = f.state.clone();
