@@ -51,8 +51,15 @@ unsafe fn run_job<J: TeamJob>(data: *const (), range: usize, member: usize) {
 struct Team {
     /// The current step's number (high 32 bits) and its next unclaimed range (low 32 bits).
     claim: AtomicU64,
-    /// The current step's range count.
-    ranges: AtomicUsize,
+    /// The current step's number (high 32 bits) and its range count (low 32 bits), published
+    /// before its claim word. With the step's number, a member that saw the claim word of one
+    /// step and then reads the count the lead has just published for the next one knows it:
+    /// taken as its own step's count, a larger count let it claim a range past its step's end,
+    /// which the next step then ran a second time (`every_range_of_every_step_runs_once`
+    /// caught it, about once in 150 runs). The formation's steps were not exposed: every RK4
+    /// step of an advance has the same count. A step has fewer than 2^32 ranges (the claim
+    /// word's low half).
+    ranges: AtomicU64,
     /// The current step's job.
     job: Mutex<Option<JobRef>>,
     /// The current step's finished ranges.
@@ -126,9 +133,14 @@ impl Team {
             }
             seen = step;
             // Published before the step's claim word (release), read after it (acquire): this
-            // step's or, if it is over already, a later one's, whose ranges a claim of this
-            // step cannot take.
-            let ranges = self.ranges.load(Ordering::Acquire);
+            // step's count, or a later step's, and then this step is over.
+            let published = self.ranges.load(Ordering::Acquire);
+            if published >> 32 != step {
+                continue;
+            }
+            let ranges = (published & u64::from(u32::MAX)) as usize;
+            // This step's job, or a later one's if this step is over, whose ranges a claim of
+            // this step (its count now known) cannot take.
             let job = *self.job.lock().unwrap_or_else(PoisonError::into_inner);
             if let Some(job) = job {
                 self.take_ranges(step, ranges, job, member);
@@ -155,7 +167,8 @@ impl Lead<'_> {
         let team = self.team;
         self.step += 1;
         team.done.store(0, Ordering::Relaxed);
-        team.ranges.store(ranges, Ordering::Relaxed);
+        let count = u32::try_from(ranges).unwrap_or(u32::MAX);
+        team.ranges.store(self.step << 32 | u64::from(count), Ordering::Relaxed);
         let job_ref = JobRef { data: std::ptr::from_ref(job).cast(), run: run_job::<J> };
         *team.job.lock().unwrap_or_else(PoisonError::into_inner) = Some(job_ref);
         team.claim.store(self.step << 32, Ordering::Release);
@@ -172,7 +185,7 @@ impl Lead<'_> {
 pub(super) fn with_team<R: Send>(helpers: usize, lead: impl FnOnce(&mut Lead<'_>) -> R + Send) -> R {
     let team = Team {
         claim: AtomicU64::new(0),
-        ranges: AtomicUsize::new(0),
+        ranges: AtomicU64::new(0),
         job: Mutex::new(None),
         done: AtomicUsize::new(0),
         quit: AtomicBool::new(false),
