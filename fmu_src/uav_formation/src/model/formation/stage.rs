@@ -233,11 +233,12 @@ impl<A: Aircraft> Formation<A> {
 
 impl<A: Aircraft> Formation<A> {
     /// One RK4 step of `h` from `x` at `t`, in place: on one thread in one call
-    /// (`one_thread_step.rs`), or for a large formation range by range over the ranges' windows;
-    /// on the formation's pool, each range in one call over a window around it
-    /// (`pooled_step.rs`). Both perform the operations of
-    /// `integrator::rk4_step_in_place` over `derivative_into`, in their order, so the result is
-    /// the same bits (`one_thread_step_is_the_textbook_step`, `threads_give_the_same_bits`).
+    /// (`one_thread_step.rs`; up to four kinematic UAVs in lanes throughout, `small_step.rs`),
+    /// or for a large formation range by range over the ranges' windows; on the formation's
+    /// pool, each range in one call over a window around it (`pooled_step.rs`). All perform the
+    /// operations of `integrator::rk4_step_in_place` over `derivative_into`, in their order, so
+    /// the result is the same bits (`one_thread_step_is_the_textbook_step`,
+    /// `the_small_step_is_the_general_step`, `threads_give_the_same_bits`).
     /// `lead`: the pool's team of the advance (`team.rs`); without one, a step on the pool that
     /// takes windows forms its own.
     pub(super) fn rk4_step(
